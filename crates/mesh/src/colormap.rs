@@ -1,0 +1,1 @@
+//! Scalar fields to vertex colours (placeholder being filled in).

@@ -1,0 +1,1 @@
+//! corr (in progress).

@@ -1,0 +1,1 @@
+//! Synthetic shapes (placeholder being filled in).
