@@ -1,1 +1,79 @@
-fn main() {}
+//! `cqhb`: the command-line tool.
+//!
+//! A thin layer over the library crates, in three steps (as ripgrep does):
+//! [`args`] mirrors the flags (clap derive), each command module validates
+//! them into what the libraries take, and the libraries do the work.
+//!
+//! Exit codes: 0 success, 2 bad input or usage (a malformed file, a missing
+//! file, an invalid parameter), 1 internal failure. Errors print as one line
+//! naming the file and position, followed by their causes, never a backtrace.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod args;
+mod convert;
+mod generate;
+mod info;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// An error of the user's making (bad input or usage): exit code 2.
+#[derive(Debug)]
+pub(crate) struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// Builds an [`InputError`] wrapped in `anyhow`.
+macro_rules! input_error {
+    ($($t:tt)*) => { anyhow::Error::new($crate::InputError(format!($($t)*))) };
+}
+pub(crate) use input_error;
+
+fn run(cli: args::Cli) -> anyhow::Result<()> {
+    match cli.command {
+        args::Command::Info(a) => info::run(a),
+        args::Command::Convert(a) => convert::run(a),
+        args::Command::Generate(a) => generate::run(a),
+    }
+}
+
+/// Whether an error is the user's (exit 2) rather than ours (exit 1).
+fn is_input_error(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.is::<InputError>()
+            || c.is::<cqhb_mesh::Error>()
+            || c.is::<cqhb_mesh::ParseError>()
+            || c.is::<cqhb_mesh::MeshError>()
+            || c.is::<cqhb_mesh::synthetic::SyntheticError>()
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    // A panic is a bug: report it in one line and exit 1, without a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("cqhb: internal error (please report): {info}");
+    }));
+    match std::panic::catch_unwind(|| run(cli)) {
+        Ok(Ok(())) => ExitCode::SUCCESS,
+        Ok(Err(e)) => {
+            eprintln!("cqhb: error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            if is_input_error(&e) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(_) => ExitCode::from(1),
+    }
+}

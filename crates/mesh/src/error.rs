@@ -131,6 +131,18 @@ pub enum ParseErrorKind {
         /// Whether the format's indices are 1-based.
         one_based: bool,
     },
+    /// A vertex index in a correspondence file that names no vertex of its shape.
+    #[error("{shape} vertex index {index} is out of range: the shape has {n_vertices} vertices{base}", base = if *.one_based { " (indices are 1-based)" } else { " (indices are 0-based)" })]
+    VertexOutOfRange {
+        /// Which shape the index refers to (`"source"`, `"target"`, `"first"`, …).
+        shape: &'static str,
+        /// The index as written in the file.
+        index: i64,
+        /// Number of vertices of that shape.
+        n_vertices: usize,
+        /// Whether the file's indices are 1-based.
+        one_based: bool,
+    },
     /// A face with fewer than three vertices.
     #[error("face {face} has {count} vertices; at least 3 are needed")]
     TooFewVertices {
@@ -209,8 +221,10 @@ impl fmt::Display for ParseError {
             Some(p) => write!(f, "{}", p.display())?,
             None => write!(f, "<{} input>", self.format)?,
         }
-        if self.position != Position::Whole {
-            write!(f, ":{}", self.position)?;
+        match self.position {
+            Position::Line(l) => write!(f, ":{l}")?,
+            Position::Byte(b) => write!(f, ": byte {b}")?,
+            Position::Whole => {}
         }
         write!(f, ": {}", self.kind)
     }

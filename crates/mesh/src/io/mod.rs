@@ -25,7 +25,7 @@ pub mod obj;
 pub mod off;
 pub mod ply;
 pub mod stl;
-mod text;
+pub(crate) mod text;
 
 use std::path::{Path, PathBuf};
 
@@ -248,6 +248,11 @@ pub(crate) fn finish(
             crate::error::ParseErrorKind::Mesh(e),
         )
     })
+}
+
+/// A colour channel in `[0, 1]` as a byte: clamped, then rounded to the nearest of 0..=255.
+pub(crate) fn color_byte(c: f32) -> u8 {
+    (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
 /// Capacity to reserve for `declared` items of at least `min_bytes` bytes each

@@ -112,7 +112,8 @@ impl<'a> Lines<'a> {
 
     /// Parses a token as a finite coordinate of vertex `vertex`.
     pub(crate) fn coord(&self, token: Option<&str>, vertex: usize) -> Result<f64, ParseError> {
-        let token = token.ok_or_else(|| self.truncated(format!("3 coordinates of vertex {vertex}")))?;
+        let token =
+            token.ok_or_else(|| self.truncated(format!("3 coordinates of vertex {vertex}")))?;
         let x: f64 = token
             .parse()
             .map_err(|_| self.bad_token("a number", token))?;

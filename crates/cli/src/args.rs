@@ -1,0 +1,190 @@
+//! Low-level arguments: a one-to-one image of the flags. Validation happens
+//! in each command's module.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Coupled quasi-harmonic bases for triangle meshes.
+#[derive(Debug, Parser)]
+#[command(name = "cqhb", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Counts, area, bounding box, components, boundary loops, genus and
+    /// validation findings of one or more meshes.
+    Info(InfoArgs),
+    /// Converts a mesh between OFF, OBJ, PLY, STL, glTF and GLB.
+    Convert(ConvertArgs),
+    /// Writes a synthetic shape (icosphere, grid, torus, ellipsoid, bumpy sphere).
+    Generate(GenerateArgs),
+}
+
+/// A mesh format name, for overriding the file extension.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum FormatArg {
+    Off,
+    Obj,
+    Ply,
+    Stl,
+    Gltf,
+    Glb,
+}
+
+impl From<FormatArg> for cqhb_mesh::Format {
+    fn from(f: FormatArg) -> Self {
+        use cqhb_mesh::Format;
+        match f {
+            FormatArg::Off => Format::Off,
+            FormatArg::Obj => Format::Obj,
+            FormatArg::Ply => Format::Ply,
+            FormatArg::Stl => Format::Stl,
+            FormatArg::Gltf => Format::Gltf,
+            FormatArg::Glb => Format::Glb,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    /// Mesh files (format from the extension unless --format is given).
+    #[arg(required = true)]
+    pub meshes: Vec<PathBuf>,
+    /// Print JSON: one object for one mesh, a list for several.
+    #[arg(long)]
+    pub json: bool,
+    /// Read every input as this format.
+    #[arg(long, value_enum)]
+    pub format: Option<FormatArg>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ColormapArg {
+    /// Sequential (perceptually uniform), for non-negative fields.
+    Viridis,
+    /// Diverging blue–white–red, symmetric around zero: for basis functions.
+    Coolwarm,
+}
+
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    /// Input mesh.
+    pub input: PathBuf,
+    /// Output mesh (written atomically).
+    pub output: PathBuf,
+    /// Input format, overriding the extension.
+    #[arg(long, value_enum)]
+    pub from: Option<FormatArg>,
+    /// Output format, overriding the extension.
+    #[arg(long, value_enum)]
+    pub to: Option<FormatArg>,
+    /// Write PLY or STL as text instead of binary.
+    #[arg(long, conflicts_with = "big_endian")]
+    pub ascii: bool,
+    /// Write binary PLY big endian.
+    #[arg(long)]
+    pub big_endian: bool,
+    /// Colour the vertices by a scalar field: a text file with one number per
+    /// vertex (one a line). Look at it in any glTF viewer with a .glb output.
+    #[arg(long, value_name = "FILE")]
+    pub scalar: Option<PathBuf>,
+    /// Colormap for --scalar.
+    #[arg(long, value_enum, default_value = "coolwarm", requires = "scalar")]
+    pub colormap: ColormapArg,
+}
+
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    #[command(subcommand)]
+    pub shape: ShapeArg,
+    /// Midpoint-subdivide the shape this many times (each one ×4 triangles).
+    #[arg(long, default_value_t = 0, global = true)]
+    pub subdivide: u32,
+    /// Add seeded Gaussian noise of this standard deviation to every coordinate.
+    #[arg(long, default_value_t = 0.0, global = true)]
+    pub jitter: f64,
+    /// Seed of the jitter.
+    #[arg(long, default_value_t = 0, global = true)]
+    pub seed: u64,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ShapeArg {
+    /// Unit icosphere: icosahedron subdivided LEVEL times, vertices on the unit sphere.
+    Icosphere {
+        /// Subdivision level (level 5: 10,242 vertices; 6: 40,962).
+        #[arg(long, default_value_t = 3)]
+        level: u32,
+        /// Output mesh.
+        out: PathBuf,
+    },
+    /// Flat WIDTH × HEIGHT rectangle in the z = 0 plane (has a boundary).
+    Grid {
+        /// Cells along x.
+        #[arg(long, default_value_t = 32)]
+        nx: usize,
+        /// Cells along y.
+        #[arg(long, default_value_t = 32)]
+        ny: usize,
+        /// Extent along x.
+        #[arg(long, default_value_t = 1.0)]
+        width: f64,
+        /// Extent along y.
+        #[arg(long, default_value_t = 1.0)]
+        height: f64,
+        /// Output mesh.
+        out: PathBuf,
+    },
+    /// Torus around the z axis.
+    Torus {
+        /// Segments around the z axis.
+        #[arg(long, default_value_t = 64)]
+        major_segments: usize,
+        /// Segments around the tube.
+        #[arg(long, default_value_t = 24)]
+        minor_segments: usize,
+        /// Distance from the axis to the tube's centre.
+        #[arg(long, default_value_t = 1.0)]
+        major_radius: f64,
+        /// Radius of the tube.
+        #[arg(long, default_value_t = 0.3)]
+        minor_radius: f64,
+        /// Output mesh.
+        out: PathBuf,
+    },
+    /// Icosphere scaled by semi-axes A, B, C (same connectivity as the icosphere).
+    Ellipsoid {
+        /// Subdivision level.
+        #[arg(long, default_value_t = 3)]
+        level: u32,
+        /// Semi-axes, comma separated.
+        #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 0.8, 0.6])]
+        axes: Vec<f64>,
+        /// Output mesh.
+        out: PathBuf,
+    },
+    /// Smooth radial deformation of the icosphere (same connectivity).
+    Bumpy {
+        /// Subdivision level.
+        #[arg(long, default_value_t = 3)]
+        level: u32,
+        /// Number of Gaussian bumps.
+        #[arg(long, default_value_t = 6)]
+        bumps: usize,
+        /// Height of each bump (added to the unit radius; negative for dents).
+        #[arg(long, default_value_t = 0.3, allow_negative_numbers = true)]
+        amplitude: f64,
+        /// Width of each bump (chordal distance on the unit sphere).
+        #[arg(long, default_value_t = 0.4)]
+        width: f64,
+        /// Seed of the bump directions.
+        #[arg(long = "bump-seed", default_value_t = 0)]
+        bump_seed: u64,
+        /// Output mesh.
+        out: PathBuf,
+    },
+}
