@@ -162,7 +162,7 @@ pub enum ShapeArg {
         #[arg(long, default_value_t = 3)]
         level: u32,
         /// Semi-axes, comma separated.
-        #[arg(long, value_delimiter = ',', num_args = 3, default_values_t = [1.0, 0.8, 0.6])]
+        #[arg(long, value_delimiter = ',', default_values_t = [1.0, 0.8, 0.6])]
         axes: Vec<f64>,
         /// Output mesh.
         out: PathBuf,

@@ -38,12 +38,23 @@ fn samples() -> Vec<(Format, Encoding, Vec<u8>)> {
     let colors = Some(vec![[0.2, 0.4, 0.6]; mesh.n_vertices()]);
     let mut out = Vec::new();
     for format in Format::ALL {
-        for encoding in [Encoding::Ascii, Encoding::BinaryLittleEndian, Encoding::BinaryBigEndian] {
+        for encoding in [
+            Encoding::Ascii,
+            Encoding::BinaryLittleEndian,
+            Encoding::BinaryBigEndian,
+        ] {
             if format == Format::Stl && encoding == Encoding::BinaryBigEndian {
                 continue;
             }
-            let vertex_colors = if format.supports_colors() { colors.clone() } else { None };
-            let opts = WriteOptions { vertex_colors, encoding };
+            let vertex_colors = if format.supports_colors() {
+                colors.clone()
+            } else {
+                None
+            };
+            let opts = WriteOptions {
+                vertex_colors,
+                encoding,
+            };
             out.push((format, encoding, write_bytes(&mesh, format, &opts).unwrap()));
         }
     }
@@ -62,7 +73,8 @@ fn arb_mutations() -> impl Strategy<Value = Vec<Mutation>> {
     let m = prop_oneof![
         (any::<usize>(), any::<u8>()).prop_map(|(i, b)| Mutation::Flip(i, b)),
         any::<usize>().prop_map(Mutation::Truncate),
-        (any::<usize>(), prop::collection::vec(any::<u8>(), 1..8)).prop_map(|(i, b)| Mutation::Insert(i, b)),
+        (any::<usize>(), prop::collection::vec(any::<u8>(), 1..8))
+            .prop_map(|(i, b)| Mutation::Insert(i, b)),
         (any::<usize>(), 1usize..16).prop_map(|(i, k)| Mutation::Delete(i, k)),
         // Digits are the bytes that matter most in text formats and counts.
         (any::<usize>(), b'0'..=b'9').prop_map(|(i, b)| Mutation::Flip(i, b)),

@@ -44,7 +44,10 @@ fn same_triangles_within(a: &TriMesh, b: &TriMesh, rel_tol: f64) {
     for t in 0..a.n_triangles() {
         for (p, q) in a.corners(t).iter().zip(b.corners(t).iter()) {
             for k in 0..3 {
-                assert!((p[k] - q[k]).abs() <= rel_tol * scale, "triangle {t}: {p:?} vs {q:?}");
+                assert!(
+                    (p[k] - q[k]).abs() <= rel_tol * scale,
+                    "triangle {t}: {p:?} vs {q:?}"
+                );
             }
         }
     }
@@ -53,11 +56,17 @@ fn same_triangles_within(a: &TriMesh, b: &TriMesh, rel_tol: f64) {
 #[test]
 fn real_meshes_round_trip_through_every_format() {
     let dir = data_or_skip!();
-    for rel in ["misc/decimated-knight.off", "misc/camel_b.obj", "cat-lion/lion-reference.obj", "tosca-iso/wolf0.off"] {
+    for rel in [
+        "misc/decimated-knight.off",
+        "misc/camel_b.obj",
+        "cat-lion/lion-reference.obj",
+        "tosca-iso/wolf0.off",
+    ] {
         let mesh = read_path(dir.join(rel), None).unwrap();
         for format in Format::ALL {
             let bytes = io::write_bytes(&mesh, format, &WriteOptions::default()).unwrap();
-            let back = io::read_bytes(&bytes, format).unwrap_or_else(|e| panic!("{rel} as {format}: {e}"));
+            let back =
+                io::read_bytes(&bytes, format).unwrap_or_else(|e| panic!("{rel} as {format}: {e}"));
             if format.stores_f64() {
                 assert_eq!(back, mesh, "{rel} as {format}");
             } else if format == Format::Stl {
@@ -75,23 +84,52 @@ fn real_meshes_round_trip_through_every_format() {
 fn correspondence_files_parse_within_their_shapes() {
     let dir = data_or_skip!();
     let (cat, lion, horse, camel) = (7207, 5000, 8431, 21887);
-    let p = corr::read_pairs(dir.join(corres::CAT_LION_LANDMARKS), IndexBase::Zero, [Some(cat), Some(lion)]).unwrap();
+    let p = corr::read_pairs(
+        dir.join(corres::CAT_LION_LANDMARKS),
+        IndexBase::Zero,
+        [Some(cat), Some(lion)],
+    )
+    .unwrap();
     assert_eq!(p.len(), 20);
-    let p = corr::read_pairs(dir.join(corres::CAT_LION_MARKERS), IndexBase::Zero, [Some(cat), Some(lion)]).unwrap();
+    let p = corr::read_pairs(
+        dir.join(corres::CAT_LION_MARKERS),
+        IndexBase::Zero,
+        [Some(cat), Some(lion)],
+    )
+    .unwrap();
     assert_eq!(p.len(), 55);
-    let p = corr::read_pairs(dir.join(corres::HORSE_CAMEL_MARKERS), IndexBase::Zero, [Some(horse), Some(camel)]).unwrap();
+    let p = corr::read_pairs(
+        dir.join(corres::HORSE_CAMEL_MARKERS),
+        IndexBase::Zero,
+        [Some(horse), Some(camel)],
+    )
+    .unwrap();
     assert_eq!(p.len(), 124);
-    let p2p = corr::read_dense_map(dir.join(corres::LION_TO_CAT), IndexBase::Zero, lion, cat).unwrap();
+    let p2p =
+        corr::read_dense_map(dir.join(corres::LION_TO_CAT), IndexBase::Zero, lion, cat).unwrap();
     assert_eq!(p2p.len(), lion);
     // Swapped bounds must fail, naming the file and a line.
-    let e = corr::read_pairs(dir.join(corres::HORSE_CAMEL_MARKERS), IndexBase::Zero, [Some(camel), Some(horse)]).unwrap_err();
+    let e = corr::read_pairs(
+        dir.join(corres::HORSE_CAMEL_MARKERS),
+        IndexBase::Zero,
+        [Some(camel), Some(horse)],
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("markers-124.txt:"), "{e}");
 
     for (set, rows) in [("tosca-iso", 5000), ("tosca-noniso", 900)] {
-        for &(rel, nv, _) in CATALOGUE.iter().filter(|(r, ..)| r.starts_with(&format!("{set}/"))) {
-            let stem = rel.trim_start_matches(&format!("{set}/")).trim_end_matches(".off");
+        for &(rel, nv, _) in CATALOGUE
+            .iter()
+            .filter(|(r, ..)| r.starts_with(&format!("{set}/")))
+        {
+            let stem = rel
+                .trim_start_matches(&format!("{set}/"))
+                .trim_end_matches(".off");
             for suffix in ["vts", "sym.vts"] {
-                let f = dir.join(set).join("corres").join(format!("{stem}.{suffix}"));
+                let f = dir
+                    .join(set)
+                    .join("corres")
+                    .join(format!("{stem}.{suffix}"));
                 let v = corr::read_vts(&f, Some(nv)).unwrap_or_else(|e| panic!("{e}"));
                 assert_eq!(v.len(), rows, "{}", f.display());
             }

@@ -1,0 +1,291 @@
+//! End-to-end tests of the `cqhb` binary: exit codes, error lines, JSON output.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use cqhb_testdata::{CATALOGUE, data_or_skip, fixtures_dir};
+
+struct Run {
+    code: i32,
+    stdout: String,
+    stderr: String,
+    elapsed: Duration,
+}
+
+fn cqhb(args: &[&str]) -> Run {
+    let start = Instant::now();
+    let out = Command::new(env!("CARGO_BIN_EXE_cqhb"))
+        .args(args)
+        .output()
+        .expect("the cqhb binary runs");
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        elapsed: start.elapsed(),
+    }
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cqhb-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn info_json(path: &Path) -> serde_json::Value {
+    let r = cqhb(&["info", "--json", s(path)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    serde_json::from_str(&r.stdout).unwrap()
+}
+
+#[test]
+fn generate_then_info() {
+    let d = tmp_dir("generate");
+    let cases: &[(&[&str], &str, u64, u64)] = &[
+        (&["icosphere", "--level", "2"], "ico.off", 162, 320),
+        (&["grid", "--nx", "4", "--ny", "3"], "grid.ply", 20, 24),
+        (
+            &["torus", "--major-segments", "8", "--minor-segments", "5"],
+            "torus.obj",
+            40,
+            80,
+        ),
+        (
+            &["ellipsoid", "--level", "1", "--axes", "1,2,3"],
+            "ell.stl",
+            42,
+            80,
+        ),
+        (&["bumpy", "--level", "1"], "bumpy.glb", 42, 80),
+    ];
+    for (shape, file, nv, nf) in cases {
+        let out = d.join(file);
+        let mut args = vec!["generate"];
+        args.extend_from_slice(shape);
+        args.push(s(&out));
+        let r = cqhb(&args);
+        assert_eq!(r.code, 0, "{args:?}: {}", r.stderr);
+        let j = info_json(&out);
+        assert_eq!(j["vertices"], *nv, "{file}");
+        assert_eq!(j["faces"], *nf, "{file}");
+    }
+    let j = info_json(&d.join("torus.obj"));
+    assert_eq!(j["genus"], 1);
+    assert_eq!(j["boundary_loops"], 0);
+    let j = info_json(&d.join("grid.ply"));
+    assert_eq!(j["boundary_loops"], 1);
+    // Subdivision and jitter.
+    let out = d.join("sub.off");
+    let r = cqhb(&[
+        "generate",
+        "icosphere",
+        "--level",
+        "1",
+        "--subdivide",
+        "1",
+        "--jitter",
+        "0.01",
+        "--seed",
+        "3",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(info_json(&out)["vertices"], 162);
+    // Invalid parameters are the user's error.
+    let r = cqhb(&["generate", "icosphere", "--level", "40", s(&out)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    let r = cqhb(&[
+        "generate",
+        "icosphere",
+        "--level",
+        "3",
+        "--subdivide",
+        "20",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    let r = cqhb(&["generate", "torus", "--minor-radius", "2", s(&out)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn info_of_several_meshes_is_a_json_list() {
+    let v = fixtures_dir().join("valid");
+    let r = cqhb(&[
+        "info",
+        "--json",
+        s(&v.join("quad-comments.off")),
+        s(&v.join("slashes-negative.obj")),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let list = j.as_array().unwrap();
+    assert_eq!(list.len(), 2);
+    for m in list {
+        assert_eq!(m["vertices"], 4);
+        assert_eq!(m["faces"], 2);
+        assert_eq!(m["area"], 1.0);
+    }
+    let r = cqhb(&["info", s(&v.join("quad-comments.off"))]);
+    assert_eq!(r.code, 0);
+    assert!(r.stdout.contains("findings      none"), "{}", r.stdout);
+}
+
+#[test]
+fn every_malformed_fixture_exits_2_with_one_line_naming_the_file() {
+    let dir = fixtures_dir().join("malformed");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(
+        files.len() >= 30,
+        "the corpus is catalogued in fixtures/README.md"
+    );
+    for f in files {
+        let r = cqhb(&["info", s(&f)]);
+        let name = f.file_name().unwrap().to_str().unwrap();
+        assert_eq!(r.code, 2, "{name}: {}", r.stderr);
+        assert!(!r.stderr.contains("panicked"), "{name}: {}", r.stderr);
+        let first = r.stderr.lines().next().unwrap_or_default();
+        assert!(first.starts_with("cqhb: error: "), "{name}: {}", r.stderr);
+        assert!(
+            first.contains(name),
+            "{name}: the error must name the file: {first}"
+        );
+        assert!(r.stderr.lines().count() <= 3, "{name}: {}", r.stderr);
+        assert!(
+            r.elapsed < Duration::from_secs(1),
+            "{name} took {:?}",
+            r.elapsed
+        );
+        assert!(r.stdout.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn usage_and_missing_files_exit_2() {
+    assert_eq!(cqhb(&[]).code, 2);
+    assert_eq!(cqhb(&["info"]).code, 2);
+    assert_eq!(cqhb(&["info", "--bogus", "x.off"]).code, 2);
+    let r = cqhb(&["info", "/nonexistent/x.off"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("/nonexistent/x.off"), "{}", r.stderr);
+    let r = cqhb(&["info", "mesh.xyz"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("extension"), "{}", r.stderr);
+    assert_eq!(cqhb(&["--help"]).code, 0);
+    assert_eq!(cqhb(&["--version"]).code, 0);
+}
+
+#[test]
+fn convert_through_every_format_and_colour_a_field() {
+    let d = tmp_dir("convert");
+    let src = d.join("src.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "2", s(&src)]).code,
+        0
+    );
+    for (ext, extra) in [
+        ("obj", &[][..]),
+        ("ply", &[][..]),
+        ("ply", &["--ascii"][..]),
+        ("ply", &["--big-endian"][..]),
+        ("stl", &[][..]),
+        ("stl", &["--ascii"][..]),
+        ("gltf", &[][..]),
+        ("glb", &[][..]),
+    ] {
+        let out = d.join(format!("out.{ext}"));
+        let mut args = vec!["convert", s(&src), s(&out)];
+        args.extend_from_slice(extra);
+        let r = cqhb(&args);
+        assert_eq!(r.code, 0, "{ext} {extra:?}: {}", r.stderr);
+        let j = info_json(&out);
+        assert_eq!(
+            (j["vertices"].as_u64(), j["faces"].as_u64()),
+            (Some(162), Some(320)),
+            "{ext}"
+        );
+    }
+    // A scalar field (the z coordinate) as vertex colours.
+    let mesh = cqhb_mesh::read_path(&src, None).unwrap();
+    let field: String = mesh
+        .positions()
+        .iter()
+        .map(|p| format!("{}\n", p[2]))
+        .collect();
+    let field_path = d.join("z.txt");
+    std::fs::write(&field_path, field).unwrap();
+    let glb = d.join("colored.glb");
+    let r = cqhb(&[
+        "convert",
+        s(&src),
+        s(&glb),
+        "--scalar",
+        s(&field_path),
+        "--colormap",
+        "viridis",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let gltf = d.join("colored.gltf");
+    assert_eq!(
+        cqhb(&["convert", s(&src), s(&gltf), "--scalar", s(&field_path)]).code,
+        0
+    );
+    assert!(std::fs::read_to_string(&gltf).unwrap().contains("COLOR_0"));
+    // Wrong length of the field, STL with colours, unknown output extension: exit 2, nothing written.
+    std::fs::write(&field_path, "1\n2\n").unwrap();
+    let bad = d.join("bad.glb");
+    assert_eq!(
+        cqhb(&["convert", s(&src), s(&bad), "--scalar", s(&field_path)]).code,
+        2
+    );
+    assert!(!bad.exists());
+    std::fs::write(&field_path, "0\n".repeat(162)).unwrap();
+    let r = cqhb(&[
+        "convert",
+        s(&src),
+        s(&d.join("c.stl")),
+        "--scalar",
+        s(&field_path),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert_eq!(cqhb(&["convert", s(&src), s(&d.join("out.xyz"))]).code, 2);
+    // No temporary files are left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("tmp-cqhb"))
+        .collect();
+    assert!(leftovers.is_empty());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn info_json_on_every_shared_mesh() {
+    let data = data_or_skip!();
+    let paths: Vec<String> = CATALOGUE
+        .iter()
+        .map(|(rel, ..)| data.join(rel).display().to_string())
+        .collect();
+    let mut args = vec!["info", "--json"];
+    args.extend(paths.iter().map(String::as_str));
+    let r = cqhb(&args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let list = j.as_array().unwrap();
+    assert_eq!(list.len(), CATALOGUE.len());
+    for (m, (rel, nv, nf)) in list.iter().zip(CATALOGUE) {
+        assert_eq!(m["vertices"].as_u64(), Some(*nv as u64), "{rel}");
+        assert_eq!(m["faces"].as_u64(), Some(*nf as u64), "{rel}");
+    }
+}
