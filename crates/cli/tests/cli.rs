@@ -1,5 +1,7 @@
 //! End-to-end tests of the `cqhb` binary: exit codes, error lines, JSON output.
 
+#![allow(clippy::unwrap_used)] // Tests unwrap: a failure is the assertion.
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};

@@ -21,9 +21,13 @@
 //! API; 1-based file formats are converted at the boundary, and the index
 //! base of a correspondence file is always given by the caller, never guessed.
 //!
-//! `gltf` and `gltf-json` (the reference Rust glTF crates) parse and build
-//! glTF documents; `thiserror` derives the error types; `serde` serializes
-//! reports. Everything else is small enough to own.
+//! Dependencies: `gltf-json` (the reference Rust glTF crate's document
+//! model and validator) parses, validates and builds glTF documents — the
+//! higher-level `gltf` 1.4 loader panics on some malformed files, so the GLB
+//! container and buffer access are our own, and `gltf` only checks our output
+//! in tests; `base64` decodes embedded buffers; `thiserror` derives the error
+//! types; `serde`/`serde_json` serialize reports and glTF JSON. Everything
+//! else is small enough to own.
 #![deny(missing_docs)]
 
 pub mod colormap;

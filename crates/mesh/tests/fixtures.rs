@@ -1,5 +1,7 @@
 //! The catalogued files of `fixtures/` (see its README).
 
+#![allow(clippy::unwrap_used)] // Tests unwrap: a failure is the assertion.
+
 use cqhb_mesh::corr::{self, IndexBase};
 use cqhb_mesh::{ParseErrorKind, Position, read_path};
 use cqhb_testdata::fixtures_dir;

@@ -6,6 +6,8 @@
 //! - write → read is lossless: bit-exact positions where the format stores
 //!   `f64` (OFF, OBJ, PLY), within `f32` rounding elsewhere (STL, glTF, GLB).
 
+#![allow(clippy::unwrap_used)] // Tests unwrap: a failure is the assertion.
+
 use cqhb_mesh::io::{Encoding, read_bytes, write_bytes};
 use cqhb_mesh::{Format, TriMesh, WriteOptions};
 use proptest::prelude::*;

@@ -2,6 +2,8 @@
 //! counts of the catalogue, validates, and round-trips through every format.
 //! Skips (printing why) when the data folder is absent.
 
+#![allow(clippy::unwrap_used)] // Tests unwrap: a failure is the assertion.
+
 use cqhb_mesh::corr::{self, IndexBase};
 use cqhb_mesh::validate::validate;
 use cqhb_mesh::{Format, TriMesh, WriteOptions, io, read_path};

@@ -36,7 +36,8 @@ pub fn data_dir() -> Option<PathBuf> {
 
 /// The root of this workspace (the folder of the top `Cargo.toml`).
 pub fn workspace_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    std::fs::canonicalize(&root).unwrap_or(root)
 }
 
 /// The workspace's `fixtures/` folder.

@@ -127,9 +127,10 @@ pub enum Encoding {
 /// binary little endian where the format has a choice.
 #[derive(Debug, Clone, Default)]
 pub struct WriteOptions {
-    /// Per-vertex RGB colours in `[0, 1]`, one per vertex (see
+    /// Per-vertex sRGB colours in `[0, 1]`, one per vertex (see
     /// [`colormap`](crate::colormap) to make them from a scalar field).
-    /// Values outside `[0, 1]` are clamped. STL cannot store them.
+    /// Values outside `[0, 1]` are clamped; the glTF writers convert to the
+    /// linear RGB of `COLOR_0`. STL cannot store them.
     pub vertex_colors: Option<Vec<[f32; 3]>>,
     /// Text or binary, for PLY and STL. Ignored by the other formats.
     pub encoding: Encoding,
