@@ -59,10 +59,10 @@ fn to_index(
             one_based: base == IndexBase::One,
         })
     };
-    let i = raw - base.offset();
-    if i < 0 || i > i64::from(u32::MAX) {
-        return Err(out_of_range(bound.unwrap_or(0)));
-    }
+    let i = match raw.checked_sub(base.offset()) {
+        Some(i) if (0..=i64::from(u32::MAX)).contains(&i) => i,
+        _ => return Err(out_of_range(bound.unwrap_or(0))),
+    };
     if let Some(n) = bound {
         if i as u64 >= n as u64 {
             return Err(out_of_range(n));

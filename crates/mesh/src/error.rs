@@ -106,7 +106,7 @@ pub enum ParseErrorKind {
         found: String,
     },
     /// The magic number / header keyword of the format is missing.
-    #[error("not a {format} file: {detail}")]
+    #[error("not a valid {format} file: {detail}")]
     BadMagic {
         /// Format name.
         format: &'static str,

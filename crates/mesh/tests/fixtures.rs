@@ -67,4 +67,12 @@ fn correspondence_fixtures() {
     );
     assert_eq!(e.position, Position::Line(3));
     assert!(e.to_string().contains("non-numeric-pairs.txt:3:"), "{e}");
+    let e = parse_error(corr::read_vts(c.join("i64-min.vts"), Some(3)).unwrap_err());
+    assert!(matches!(
+        e.kind,
+        ParseErrorKind::VertexOutOfRange {
+            index: i64::MIN,
+            ..
+        }
+    ));
 }

@@ -58,12 +58,7 @@ fn same_triangles_within(a: &TriMesh, b: &TriMesh, rel_tol: f64) {
 #[test]
 fn real_meshes_round_trip_through_every_format() {
     let dir = data_or_skip!();
-    for rel in [
-        "misc/decimated-knight.off",
-        "misc/camel_b.obj",
-        "cat-lion/lion-reference.obj",
-        "tosca-iso/wolf0.off",
-    ] {
+    for &(rel, ..) in CATALOGUE {
         let mesh = read_path(dir.join(rel), None).unwrap();
         for format in Format::ALL {
             let bytes = io::write_bytes(&mesh, format, &WriteOptions::default()).unwrap();

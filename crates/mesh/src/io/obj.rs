@@ -69,7 +69,7 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
                             max_index = Some((i, lines.line(), n_faces));
                         }
                         i - 1
-                    } else if i < 0 && -i <= n_now {
+                    } else if i < 0 && i >= -n_now {
                         n_now + i
                     } else {
                         return Err(lines.error(ParseErrorKind::IndexOutOfRange {
