@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use cqhb_mesh::Format;
 
 /// Coupled quasi-harmonic bases for triangle meshes.
 #[derive(Debug, Parser)]
@@ -24,29 +25,15 @@ pub enum Command {
     Generate(GenerateArgs),
 }
 
-/// A mesh format name, for overriding the file extension.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum FormatArg {
-    Off,
-    Obj,
-    Ply,
-    Stl,
-    Gltf,
-    Glb,
-}
-
-impl From<FormatArg> for cqhb_mesh::Format {
-    fn from(f: FormatArg) -> Self {
-        use cqhb_mesh::Format;
-        match f {
-            FormatArg::Off => Format::Off,
-            FormatArg::Obj => Format::Obj,
-            FormatArg::Ply => Format::Ply,
-            FormatArg::Stl => Format::Stl,
-            FormatArg::Gltf => Format::Gltf,
-            FormatArg::Glb => Format::Glb,
-        }
-    }
+/// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
+fn parse_format(name: &str) -> Result<Format, String> {
+    Format::from_name(name).ok_or_else(|| {
+        let names: Vec<_> = Format::ALL.iter().map(|f| f.extension()).collect();
+        format!(
+            "unknown mesh format {name:?} (one of: {})",
+            names.join(", ")
+        )
+    })
 }
 
 #[derive(Debug, Args)]
@@ -58,8 +45,8 @@ pub struct InfoArgs {
     #[arg(long)]
     pub json: bool,
     /// Read every input as this format.
-    #[arg(long, value_enum)]
-    pub format: Option<FormatArg>,
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -77,11 +64,11 @@ pub struct ConvertArgs {
     /// Output mesh (written atomically).
     pub output: PathBuf,
     /// Input format, overriding the extension.
-    #[arg(long, value_enum)]
-    pub from: Option<FormatArg>,
+    #[arg(long, value_parser = parse_format)]
+    pub from: Option<Format>,
     /// Output format, overriding the extension.
-    #[arg(long, value_enum)]
-    pub to: Option<FormatArg>,
+    #[arg(long, value_parser = parse_format)]
+    pub to: Option<Format>,
     /// Write PLY or STL as text instead of binary.
     #[arg(long, conflicts_with = "big_endian")]
     pub ascii: bool,

@@ -10,15 +10,11 @@ use crate::args::{ColormapArg, ConvertArgs};
 use crate::input_error;
 
 pub fn run(args: ConvertArgs) -> Result<()> {
-    let to = match args
-        .to
-        .map(Format::from)
-        .or_else(|| Format::from_path(&args.output))
-    {
+    let to = match args.to.or_else(|| Format::from_path(&args.output)) {
         Some(f) => f,
         None => return Err(cqhb_mesh::Error::UnknownFormat { path: args.output }.into()),
     };
-    let mesh = read_path(&args.input, args.from.map(Format::from))?;
+    let mesh = read_path(&args.input, args.from)?;
     let encoding = if args.ascii {
         Encoding::Ascii
     } else if args.big_endian {

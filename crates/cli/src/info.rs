@@ -22,7 +22,7 @@ struct MeshInfo {
 }
 
 pub fn run(args: InfoArgs) -> Result<()> {
-    let format = args.format.map(Format::from);
+    let format = args.format;
     let mut infos = Vec::with_capacity(args.meshes.len());
     for path in &args.meshes {
         infos.push(describe(path, format)?);
