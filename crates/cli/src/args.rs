@@ -23,6 +23,9 @@ pub enum Command {
     Convert(ConvertArgs),
     /// Writes a synthetic shape (icosphere, grid, torus, ellipsoid, bumpy sphere).
     Generate(GenerateArgs),
+    /// Assembles the cotangent stiffness W and the mass D of a mesh: writes
+    /// W.mtx, D.mtx (Matrix Market) and laplacian.json.
+    Laplacian(LaplacianArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -174,4 +177,28 @@ pub enum ShapeArg {
         /// Output mesh.
         out: PathBuf,
     },
+}
+
+#[derive(Debug, Args)]
+pub struct LaplacianArgs {
+    /// Input mesh.
+    pub mesh: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Mass matrix: barycentric (lumped, the paper's), voronoi (mixed
+    /// Voronoi, Meyer et al. 2003) or full (consistent FEM).
+    #[arg(long, default_value = "barycentric")]
+    pub mass: cqhb_laplacian::MassKind,
+    /// Flip to the intrinsic Delaunay triangulation first (all off-diagonal
+    /// weights of W then non-positive).
+    #[arg(long)]
+    pub intrinsic_delaunay: bool,
+    /// Refuse degenerate and near-degenerate triangles (an error naming the
+    /// face) instead of mollifying them.
+    #[arg(long)]
+    pub strict: bool,
+    /// Read the input as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
 }

@@ -13,6 +13,7 @@ mod args;
 mod convert;
 mod generate;
 mod info;
+mod laplacian;
 
 use std::process::ExitCode;
 
@@ -41,6 +42,7 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Info(a) => info::run(a),
         args::Command::Convert(a) => convert::run(a),
         args::Command::Generate(a) => generate::run(a),
+        args::Command::Laplacian(a) => laplacian::run(a),
     }
 }
 
@@ -52,6 +54,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.is::<cqhb_mesh::ParseError>()
             || c.is::<cqhb_mesh::MeshError>()
             || c.is::<cqhb_mesh::synthetic::SyntheticError>()
+            || c.is::<cqhb_laplacian::LaplacianError>()
     })
 }
 

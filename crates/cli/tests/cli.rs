@@ -291,3 +291,54 @@ fn info_json_on_every_shared_mesh() {
         assert_eq!(m["faces"].as_u64(), Some(*nf as u64), "{rel}");
     }
 }
+
+#[test]
+fn laplacian_writes_matrices_and_report() {
+    let d = tmp_dir("laplacian");
+    let mesh = d.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "2", s(&mesh)]).code,
+        0
+    );
+    for extra in [
+        &[][..],
+        &["--mass", "voronoi"][..],
+        &["--mass", "full", "--intrinsic-delaunay"][..],
+    ] {
+        let out = d.join("lap");
+        let mut args = vec!["laplacian", s(&mesh), "--out", s(&out)];
+        args.extend_from_slice(extra);
+        let r = cqhb(&args);
+        assert_eq!(r.code, 0, "{extra:?}: {}", r.stderr);
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("laplacian.json")).unwrap())
+                .unwrap();
+        assert_eq!(j["n"], 162);
+        // nnz of W = n + 2E on a closed manifold: E = 480.
+        assert_eq!(j["nnz"], 162 + 2 * 480);
+        assert!(j["timings_s"]["assembly"].as_f64().unwrap() >= 0.0);
+        for f in ["W.mtx", "D.mtx"] {
+            let text = std::fs::read_to_string(out.join(f)).unwrap();
+            assert!(
+                text.starts_with("%%MatrixMarket matrix coordinate real symmetric"),
+                "{f}"
+            );
+        }
+    }
+    // Strict mode refuses a zero-area face, naming the file and the face; exit 2.
+    let bad = fixtures_dir().join("valid/degenerate-face.off");
+    let r = cqhb(&[
+        "laplacian",
+        s(&bad),
+        "--strict",
+        "--out",
+        s(&d.join("strict")),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("degenerate-face.off"), "{}", r.stderr);
+    assert!(r.stderr.contains('2'), "{}", r.stderr);
+    // The default (mollified) mode accepts it.
+    let r = cqhb(&["laplacian", s(&bad), "--out", s(&d.join("mollified"))]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    std::fs::remove_dir_all(&d).unwrap();
+}
