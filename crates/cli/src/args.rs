@@ -26,6 +26,9 @@ pub enum Command {
     /// Assembles the cotangent stiffness W and the mass D of a mesh: writes
     /// W.mtx, D.mtx (Matrix Market) and laplacian.json.
     Laplacian(LaplacianArgs),
+    /// The k smallest eigenpairs of W φ = λ D φ (shift-invert block Lanczos):
+    /// writes evals.npy, evecs.npy (n × k, float64, C order) and eigs.json.
+    Eigs(EigsArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -198,6 +201,34 @@ pub struct LaplacianArgs {
     /// face) instead of mollifying them.
     #[arg(long)]
     pub strict: bool,
+    /// Read the input as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
+}
+
+#[derive(Debug, Args)]
+pub struct EigsArgs {
+    /// Input mesh.
+    pub mesh: PathBuf,
+    /// Number of eigenpairs.
+    #[arg(long)]
+    pub k: usize,
+    /// Mass matrix: barycentric, voronoi or full.
+    #[arg(long, default_value = "barycentric")]
+    pub mass: cqhb_laplacian::MassKind,
+    /// Shift σ (the k eigenvalues nearest σ come back). Default: slightly
+    /// below 0, scaled to the mesh (−1e-4 × mean of diag(W)/diag(D)).
+    #[arg(long, allow_negative_numbers = true)]
+    pub sigma: Option<f64>,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Use the intrinsic Delaunay Laplacian.
+    #[arg(long)]
+    pub intrinsic_delaunay: bool,
+    /// No progress bar on stderr.
+    #[arg(long)]
+    pub quiet: bool,
     /// Read the input as this format, overriding the extension.
     #[arg(long, value_parser = parse_format)]
     pub format: Option<Format>,

@@ -11,6 +11,7 @@
 
 mod args;
 mod convert;
+mod eigs;
 mod generate;
 mod info;
 mod laplacian;
@@ -43,6 +44,7 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Convert(a) => convert::run(a),
         args::Command::Generate(a) => generate::run(a),
         args::Command::Laplacian(a) => laplacian::run(a),
+        args::Command::Eigs(a) => eigs::run(a),
     }
 }
 
@@ -55,6 +57,15 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.is::<cqhb_mesh::MeshError>()
             || c.is::<cqhb_mesh::synthetic::SyntheticError>()
             || c.is::<cqhb_laplacian::LaplacianError>()
+            || matches!(
+                c.downcast_ref::<cqhb_lanczos::EigenError>(),
+                Some(
+                    cqhb_lanczos::EigenError::TooManyEigenpairs { .. }
+                        | cqhb_lanczos::EigenError::InvalidParameter { .. }
+                        | cqhb_lanczos::EigenError::InvalidPencil(_)
+                        | cqhb_lanczos::EigenError::SingularShift { .. }
+                )
+            )
     })
 }
 

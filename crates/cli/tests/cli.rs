@@ -342,3 +342,65 @@ fn laplacian_writes_matrices_and_report() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Reads a little-endian float64 `.npy` array written by `cqhb eigs`: (shape, data).
+fn read_npy(path: &Path) -> (Vec<usize>, Vec<f64>) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(&bytes[..6], b"\x93NUMPY");
+    let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();
+    assert!(
+        header.contains("'descr': '<f8'") && header.contains("'fortran_order': False"),
+        "{header}"
+    );
+    let shape_text = header
+        .split("'shape': (")
+        .nth(1)
+        .unwrap()
+        .split(')')
+        .next()
+        .unwrap();
+    let shape: Vec<usize> = shape_text
+        .split(',')
+        .filter(|t| !t.trim().is_empty())
+        .map(|t| t.trim().parse().unwrap())
+        .collect();
+    let data: Vec<f64> = bytes[10 + header_len..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    (shape, data)
+}
+
+#[test]
+fn eigs_of_the_unit_sphere() {
+    let d = tmp_dir("eigs");
+    let mesh = d.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "3", s(&mesh)]).code,
+        0
+    );
+    let out = d.join("eigs");
+    let r = cqhb(&["eigs", s(&mesh), "--k", "16", "--out", s(&out), "--quiet"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (shape, evals) = read_npy(&out.join("evals.npy"));
+    assert_eq!(shape, vec![16]);
+    // l(l+1) with multiplicity 2l+1: 0; 2 ×3; 6 ×5; 12 ×7 (discretization error a few % at 642 vertices).
+    let expected: Vec<f64> = [(0.0, 1), (2.0, 3), (6.0, 5), (12.0, 7)]
+        .iter()
+        .flat_map(|&(v, m)| std::iter::repeat_n(v, m))
+        .collect();
+    for (got, want) in evals.iter().zip(&expected) {
+        assert!((got - want).abs() <= 0.03 * want + 1e-8, "{evals:?}");
+    }
+    let (shape, evecs) = read_npy(&out.join("evecs.npy"));
+    assert_eq!(shape, vec![642, 16]);
+    assert_eq!(evecs.len(), 642 * 16);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eigs.json")).unwrap()).unwrap();
+    assert!(j["timings_s"]["total"].as_f64().is_some(), "{j}");
+    // k > n is the user's error.
+    let r = cqhb(&["eigs", s(&mesh), "--k", "1000", "--out", s(&out), "--quiet"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -1,0 +1,195 @@
+//! $B$-orthogonalization of a new block against the basis, with BLAS-3
+//! kernels: classical Gram–Schmidt repeated until a pass removes little
+//! ("twice is enough", Giraud et al. 2005), then SVQB (Stathopoulos & Wu
+//! 2002), a Cholesky-QR variant through the eigendecomposition of the Gram
+//! matrix that handles rank deficiency: directions below the noise level
+//! are replaced by random ones and get zero rows in $R$.
+
+use faer::linalg::matmul::matmul;
+use faer::prelude::{Reborrow, ReborrowMut};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+
+use crate::kernels::{col, dot};
+use crate::operator::Operator;
+use crate::rng::SplitMix64;
+
+/// A pass of Gram–Schmidt is repeated when it shrinks some column's
+/// $B$-norm below this fraction (Kahan–Parlett's $1/\sqrt 2$).
+const REPEAT_RATIO: f64 = std::f64::consts::FRAC_1_SQRT_2;
+/// At most this many Gram–Schmidt passes.
+const MAX_PASSES: usize = 3;
+/// A direction whose $B$-norm is below this fraction of the block's norm
+/// before projection is numerical noise and is replaced.
+const RANK_TOL: f64 = 1e-13;
+/// After SVQB, the block is projected once more when a kept direction had
+/// less than this fraction of the block's norm before projection.
+const REPROJECT_RATIO: f64 = 1e-5;
+
+/// $B$-norms of the columns of `w` given `bw` = $B$ `w`.
+fn b_norms(w: MatRef<'_, f64>, bw: MatRef<'_, f64>) -> Vec<f64> {
+    (0..w.ncols())
+        .map(|j| dot(&col(w, j), &col(bw, j)).max(0.0).sqrt())
+        .collect()
+}
+
+/// `w` ← `w` − `v` (`v`ᵀ $B$ `w`) until the norms settle; returns the
+/// accumulated coefficients (`v.ncols()` × `w.ncols()`).
+///
+/// The first `locked` columns of `v` are converged eigenvectors: the
+/// components of a new block along them are of the order of their
+/// residuals, so one pass removes them to rounding and the repeated passes
+/// run against the other columns only.
+pub(crate) fn project_out<O: Operator>(
+    op: &O,
+    v: MatRef<'_, f64>,
+    locked: usize,
+    w: MatMut<'_, f64>,
+    par: Par,
+) -> Mat<f64> {
+    let mut w = w;
+    let (n, b) = (w.nrows(), w.ncols());
+    let mut c = Mat::<f64>::zeros(v.ncols(), b);
+    if v.ncols() == 0 {
+        return c;
+    }
+    let mut bw = Mat::<f64>::zeros(n, b);
+    op.apply_b(bw.as_mut(), w.rb());
+    let mut before = b_norms(w.rb(), bw.as_ref());
+    let mut cp = Mat::<f64>::zeros(v.ncols(), b);
+    for pass in 0..MAX_PASSES {
+        let from = if pass == 0 { 0 } else { locked.min(v.ncols()) };
+        let vv = v.subcols(from, v.ncols() - from);
+        let mut cpp = cp.as_mut().subrows_mut(from, v.ncols() - from);
+        matmul(
+            cpp.rb_mut(),
+            Accum::Replace,
+            vv.transpose(),
+            bw.as_ref(),
+            1.0,
+            par,
+        );
+        matmul(w.rb_mut(), Accum::Add, vv, cpp.rb(), -1.0, par);
+        let mut cs = c.as_mut().subrows_mut(from, v.ncols() - from);
+        cs += cpp.rb();
+        op.apply_b(bw.as_mut(), w.rb());
+        let after = b_norms(w.rb(), bw.as_ref());
+        let settled = after
+            .iter()
+            .zip(&before)
+            .all(|(a, bf)| *a >= REPEAT_RATIO * bf);
+        before = after;
+        if settled {
+            break;
+        }
+    }
+    c
+}
+
+/// SVQB: `w` ← `w` $M$ with `w`ᵀ $B$ `w` = $I$ afterwards; returns $R$ with
+/// `w_old` ≈ `w_new` $R$ and the number of directions that were replaced
+/// by random ones (their rows of $R$ are zero). `scale` is the reference
+/// $B$-norm below which (times [`RANK_TOL`]) a direction is noise. The
+/// third value is the smallest singular value kept.
+fn svqb<O: Operator>(
+    op: &O,
+    w: MatMut<'_, f64>,
+    scale: f64,
+    rng: &mut SplitMix64,
+    par: Par,
+) -> (Mat<f64>, usize, f64) {
+    let mut w = w;
+    let (n, b) = (w.nrows(), w.ncols());
+    let mut bw = Mat::<f64>::zeros(n, b);
+    op.apply_b(bw.as_mut(), w.rb());
+    let mut g = Mat::<f64>::zeros(b, b);
+    matmul(
+        g.as_mut(),
+        Accum::Replace,
+        w.rb().transpose(),
+        bw.as_ref(),
+        1.0,
+        par,
+    );
+    let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
+    let Ok(eig) = g.self_adjoint_eigen(Side::Lower) else {
+        // The eigensolver of a tiny symmetric matrix does not fail on finite
+        // input; treat a failure as total rank loss.
+        randomize(w.rb_mut(), 0, b, rng);
+        return (Mat::zeros(b, b), b, 0.0);
+    };
+    let u = eig.U();
+    let thresh = (RANK_TOL * scale).powi(2);
+    let mut m = Mat::<f64>::zeros(b, b);
+    let mut r = Mat::<f64>::zeros(b, b);
+    let mut kept = Vec::new();
+    for j in 0..b {
+        let s = eig.S()[j];
+        if s > thresh && s.is_finite() {
+            kept.push(j);
+        }
+    }
+    for (col, &j) in kept.iter().enumerate() {
+        let s = eig.S()[j].sqrt();
+        for i in 0..b {
+            m[(i, col)] = u[(i, j)] / s;
+            r[(col, i)] = u[(i, j)] * s;
+        }
+    }
+    let mut out = Mat::<f64>::zeros(n, b);
+    matmul(out.as_mut(), Accum::Replace, w.rb(), m.as_ref(), 1.0, par);
+    let deficient = b - kept.len();
+    if deficient > 0 {
+        randomize(out.as_mut(), kept.len(), b, rng);
+    }
+    w.copy_from(&out);
+    let smallest = kept.first().map_or(0.0, |&j| eig.S()[j].sqrt());
+    (r, deficient, smallest)
+}
+
+/// Fills columns `from..to` with seeded random entries in $[-1, 1)$.
+pub(crate) fn randomize(w: MatMut<'_, f64>, from: usize, to: usize, rng: &mut SplitMix64) {
+    let mut w = w;
+    for j in from..to {
+        for i in 0..w.nrows() {
+            w[(i, j)] = rng.symmetric();
+        }
+    }
+}
+
+/// Makes `w` $B$-orthonormal and $B$-orthogonal to `v`: on return
+/// `w_old` = `v` $C$ + `w` $R$ (to rounding). Returns $(C, R)$.
+pub(crate) fn orthonormalize<O: Operator>(
+    op: &O,
+    v: MatRef<'_, f64>,
+    locked: usize,
+    w: MatMut<'_, f64>,
+    rng: &mut SplitMix64,
+    par: Par,
+) -> (Mat<f64>, Mat<f64>) {
+    let mut w = w;
+    let (n, b) = (w.nrows(), w.ncols());
+    let mut bw = Mat::<f64>::zeros(n, b);
+    op.apply_b(bw.as_mut(), w.rb());
+    let scale = b_norms(w.rb(), bw.as_ref()).into_iter().fold(0.0, f64::max);
+    let mut c = project_out(op, v, locked, w.rb_mut(), par);
+    let (r1, deficient, smallest) = svqb(op, w.rb_mut(), scale, rng, par);
+    // Second round: re-project when random columns came in or a column was
+    // scaled up strongly (its orthogonality to `v` is then only
+    // ε·scale/smallest), and re-orthonormalize within the block.
+    if deficient > 0 || smallest < REPROJECT_RATIO * scale {
+        let c2 = project_out(op, v, locked, w.rb_mut(), par);
+        // w_old = v C + w₁ R₁, w₁ = v C₂ + w₂  ⇒  C += C₂ R₁.
+        matmul(c.as_mut(), Accum::Add, c2.as_ref(), r1.as_ref(), 1.0, par);
+    }
+    let (r2, _, _) = svqb(op, w.rb_mut(), 1.0, rng, par);
+    let mut r = Mat::<f64>::zeros(b, b);
+    matmul(
+        r.as_mut(),
+        Accum::Replace,
+        r2.as_ref(),
+        r1.as_ref(),
+        1.0,
+        par,
+    );
+    (c, r)
+}

@@ -1,0 +1,221 @@
+//! The pencil $(A, B)$: a symmetric $A$ and a symmetric positive definite
+//! $B$, diagonal or sparse.
+
+use faer::prelude::ReborrowMut;
+use faer::sparse::SparseColMatRef;
+use faer::{MatMut, MatRef};
+
+use crate::error::EigenError;
+use crate::kernels::map_cols;
+
+/// The right-hand matrix $B$ of $A x = \lambda B x$ (a mass matrix).
+#[derive(Debug, Clone, Copy)]
+pub enum MassMatrix<'a> {
+    /// $B = \operatorname{diag}(b)$, every $b_i > 0$ (a lumped mass).
+    Diagonal(&'a [f64]),
+    /// A sparse symmetric positive definite $B$ with **both triangles
+    /// stored** (a consistent mass). Its pattern may differ from $A$'s.
+    Sparse(SparseColMatRef<'a, usize, f64>),
+}
+
+/// A symmetric-definite pencil $(A, B)$, $n \times n$.
+///
+/// `a` must be symmetric with **both triangles stored** (the factorization
+/// reads the lower one, products read all of it); `b` is symmetric positive
+/// definite. [`Pencil::new`] checks shapes, finiteness and, for a diagonal
+/// `b`, positivity; symmetry is the caller's promise (a cotangent Laplacian
+/// is bitwise symmetric).
+#[derive(Debug, Clone, Copy)]
+pub struct Pencil<'a> {
+    a: SparseColMatRef<'a, usize, f64>,
+    b: MassMatrix<'a>,
+}
+
+impl<'a> Pencil<'a> {
+    /// Checks and wraps $(A, B)$.
+    ///
+    /// # Errors
+    /// [`EigenError::InvalidPencil`] for non-square or mismatched shapes,
+    /// non-finite entries or a non-positive diagonal mass entry.
+    pub fn new(a: SparseColMatRef<'a, usize, f64>, b: MassMatrix<'a>) -> Result<Self, EigenError> {
+        let n = a.nrows();
+        if a.ncols() != n {
+            return Err(EigenError::InvalidPencil(format!(
+                "A is {}×{}, not square",
+                a.nrows(),
+                a.ncols()
+            )));
+        }
+        if let Some(j) = (0..n).find(|&j| a.val_of_col(j).iter().any(|v| !v.is_finite())) {
+            return Err(EigenError::InvalidPencil(format!(
+                "A has a non-finite entry in column {j}"
+            )));
+        }
+        match b {
+            MassMatrix::Diagonal(d) => {
+                if d.len() != n {
+                    return Err(EigenError::InvalidPencil(format!(
+                        "A is {n}×{n} but the diagonal of B has length {}",
+                        d.len()
+                    )));
+                }
+                if let Some((i, v)) = d
+                    .iter()
+                    .enumerate()
+                    .find(|(_, v)| !(v.is_finite() && **v > 0.0))
+                {
+                    return Err(EigenError::InvalidPencil(format!(
+                        "B must be positive definite but B[{i},{i}] = {v}"
+                    )));
+                }
+            }
+            MassMatrix::Sparse(m) => {
+                if m.nrows() != n || m.ncols() != n {
+                    return Err(EigenError::InvalidPencil(format!(
+                        "A is {n}×{n} but B is {}×{}",
+                        m.nrows(),
+                        m.ncols()
+                    )));
+                }
+                if let Some(j) = (0..n).find(|&j| m.val_of_col(j).iter().any(|v| !v.is_finite())) {
+                    return Err(EigenError::InvalidPencil(format!(
+                        "B has a non-finite entry in column {j}"
+                    )));
+                }
+            }
+        }
+        Ok(Pencil { a, b })
+    }
+
+    /// The size $n$.
+    pub fn n(&self) -> usize {
+        self.a.nrows()
+    }
+
+    /// $A$.
+    pub fn a(&self) -> SparseColMatRef<'a, usize, f64> {
+        self.a
+    }
+
+    /// $B$.
+    pub fn b(&self) -> MassMatrix<'a> {
+        self.b
+    }
+
+    /// $\lVert A \rVert_1$ (maximum absolute column sum; equals
+    /// $\lVert A\rVert_\infty$ for a symmetric $A$).
+    pub fn norm1_a(&self) -> f64 {
+        norm1(self.a)
+    }
+
+    /// $\lVert B \rVert_1$.
+    pub fn norm1_b(&self) -> f64 {
+        match self.b {
+            MassMatrix::Diagonal(d) => d.iter().fold(0.0, |m, v| f64::max(m, v.abs())),
+            MassMatrix::Sparse(m) => norm1(m),
+        }
+    }
+
+    /// The mean of $a_{ii} / b_{ii}$, a scale of the spectrum (for a
+    /// cotangent Laplacian about half of $\lambda_{\max}$); used by
+    /// [`Shift::Auto`](crate::Shift::Auto). Falls back to $1$ if it is not
+    /// positive and finite.
+    pub fn diagonal_scale(&self) -> f64 {
+        let n = self.n();
+        if n == 0 {
+            return 1.0;
+        }
+        let mut sum = 0.0;
+        for j in 0..n {
+            let ajj = diag_entry(self.a, j);
+            let bjj = match self.b {
+                MassMatrix::Diagonal(d) => d[j],
+                MassMatrix::Sparse(m) => diag_entry(m, j),
+            };
+            if bjj > 0.0 {
+                sum += ajj.abs() / bjj;
+            }
+        }
+        let s = sum / n as f64;
+        if s.is_finite() && s > 0.0 { s } else { 1.0 }
+    }
+
+    /// `out` ← $A x$.
+    pub fn apply_a(&self, out: MatMut<'_, f64>, x: MatRef<'_, f64>) {
+        spmm(out, self.a, x, 0.0, None);
+    }
+
+    /// `out` ← $B x$.
+    pub fn apply_b(&self, out: MatMut<'_, f64>, x: MatRef<'_, f64>) {
+        match self.b {
+            MassMatrix::Diagonal(d) => map_cols(x, out, |x, o| {
+                for ((o, d), x) in o.iter_mut().zip(d).zip(x) {
+                    *o = d * x;
+                }
+            }),
+            MassMatrix::Sparse(m) => spmm(out, m, x, 0.0, None),
+        }
+    }
+
+    /// `out` ← $(A - \sigma B) x$.
+    pub fn apply_shifted(&self, out: MatMut<'_, f64>, x: MatRef<'_, f64>, sigma: f64) {
+        match self.b {
+            MassMatrix::Diagonal(d) => spmm(out, self.a, x, -sigma, Some(d)),
+            MassMatrix::Sparse(m) => {
+                let mut out = out;
+                spmm(out.rb_mut(), self.a, x, 0.0, None);
+                let mut tmp = faer::Mat::<f64>::zeros(x.nrows(), x.ncols());
+                spmm(tmp.as_mut(), m, x, 0.0, None);
+                for j in 0..x.ncols() {
+                    for i in 0..x.nrows() {
+                        out[(i, j)] -= sigma * tmp[(i, j)];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The stored diagonal entry $m_{jj}$ (0 when absent).
+fn diag_entry(m: SparseColMatRef<'_, usize, f64>, j: usize) -> f64 {
+    m.row_idx_of_col_raw(j)
+        .iter()
+        .zip(m.val_of_col(j))
+        .filter(|(r, _)| **r == j)
+        .map(|(_, v)| *v)
+        .sum()
+}
+
+/// $\lVert M \rVert_1$.
+pub(crate) fn norm1(m: SparseColMatRef<'_, usize, f64>) -> f64 {
+    (0..m.ncols()).fold(0.0, |acc, j| {
+        acc.max(m.val_of_col(j).iter().map(|v| v.abs()).sum())
+    })
+}
+
+/// `out` ← $M x$ + `diag_coef` · diag(`d`) $x$ for a symmetric $M$ with both
+/// triangles stored, computed row-wise through the columns
+/// ($(Mx)_i = \sum_j m_{ji} x_j$) so that each output entry is written once.
+fn spmm(
+    out: MatMut<'_, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    x: MatRef<'_, f64>,
+    diag_coef: f64,
+    d: Option<&[f64]>,
+) {
+    let n = m.ncols();
+    map_cols(x, out, |xc, oc| {
+        for (i, o) in oc.iter_mut().enumerate().take(n) {
+            let rows = m.row_idx_of_col_raw(i);
+            let vals = m.val_of_col(i);
+            let mut s = 0.0;
+            for (r, v) in rows.iter().zip(vals) {
+                s += v * xc[*r];
+            }
+            if let Some(d) = d {
+                s += diag_coef * d[i] * xc[i];
+            }
+            *o = s;
+        }
+    });
+}
