@@ -1,0 +1,160 @@
+//! Coupled-basis solves at the paper's sizes: k = 20, k' = 40, l = 40.
+//!
+//! - `couple/random/*`: unrelated random eigenvector rows (the hardest case:
+//!   the optimum is a compromise far from the start);
+//! - `couple/near_isometric/*`: shape 2's rows are shape 1's rotated inside
+//!   degenerate eigenspaces, sign-flipped, plus 5 % noise (the paper's use case);
+//! - `cost/*` and `retraction/*`: the building blocks.
+#![allow(missing_docs, clippy::unwrap_used)]
+
+use std::hint::black_box;
+
+use cqhb_joint::manifold::{Retraction, Stiefel};
+use cqhb_joint::optimize::Method;
+use cqhb_joint::{Cost, CoupleParams, CoupledProblem, Coupling, ShapeSpectrum, couple};
+use cqhb_mesh::synthetic::Rng;
+use criterion::{Criterion, criterion_group, criterion_main};
+use faer::Mat;
+
+const K: usize = 20;
+const KP: usize = 40;
+const L: usize = 40;
+
+fn gaussian(rng: &mut Rng, r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |_, _| rng.normal())
+}
+
+fn evals(rng: &mut Rng) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..KP)
+        .map(|i| {
+            if i == 0 {
+                0.0
+            } else {
+                i as f64 * (1.0 + 0.5 * rng.uniform())
+            }
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+fn random_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let mut rng = Rng::new(seed);
+    let shapes = vec![
+        ShapeSpectrum::new(evals(&mut rng)),
+        ShapeSpectrum::new(evals(&mut rng)),
+    ];
+    let c = Coupling::new(0, 1, gaussian(&mut rng, L, KP), gaussian(&mut rng, L, KP));
+    (shapes, vec![c])
+}
+
+fn near_isometric_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let mut rng = Rng::new(seed);
+    // Eigenvalues with multiplicities 1, 3, 5, 7, … (sphere-like), slightly split.
+    let mut ev = Vec::new();
+    let mut blocks = Vec::new();
+    let mut l = 0;
+    while ev.len() < KP {
+        let m = (2 * l + 1).min(KP - ev.len());
+        blocks.push(m);
+        for _ in 0..m {
+            ev.push((l * (l + 1)) as f64 * (1.0 + 1e-4 * rng.uniform()));
+        }
+        l += 1;
+    }
+    ev.sort_by(f64::total_cmp);
+    let rows0 = gaussian(&mut rng, L, KP);
+    let mut r = Mat::<f64>::zeros(KP, KP);
+    let mut lo = 0;
+    for &b in &blocks {
+        let q = gaussian(&mut rng, b, b).qr().compute_thin_Q();
+        r.as_mut().submatrix_mut(lo, lo, b, b).copy_from(q.as_ref());
+        lo += b;
+    }
+    let noise = gaussian(&mut rng, L, KP);
+    let rotated = &rows0 * &r;
+    let rows1 = Mat::from_fn(L, KP, |i, j| rotated[(i, j)] + 0.05 * noise[(i, j)]);
+    let shapes = vec![ShapeSpectrum::new(ev.clone()), ShapeSpectrum::new(ev)];
+    (shapes, vec![Coupling::new(0, 1, rows0, rows1)])
+}
+
+fn solve(shapes: &[ShapeSpectrum], couplings: &[Coupling], params: &CoupleParams) -> f64 {
+    match couple(shapes, couplings, params) {
+        Ok((_, info)) => info.optimizer.final_objective,
+        Err(cqhb_joint::JointError::NotConverged { info, .. }) => info.optimizer.final_objective,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+type Maker = fn(u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>);
+
+fn bench_couple(c: &mut Criterion) {
+    let mut group = c.benchmark_group("couple");
+    group.sample_size(10);
+    for (name, make) in [
+        ("random", random_problem as Maker),
+        ("near_isometric", near_isometric_problem as Maker),
+    ] {
+        let (shapes, couplings) = make(1);
+        let lbfgs = CoupleParams::new(K);
+        group.bench_function(format!("{name}/lbfgs"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &lbfgs))
+        });
+        let mut plain = CoupleParams::new(K);
+        plain.optimizer.precondition = false;
+        group.bench_function(format!("{name}/lbfgs_unpreconditioned"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &plain))
+        });
+        let mut gd = CoupleParams::new(K);
+        gd.optimizer.method = Method::GradientDescent;
+        group.bench_function(format!("{name}/gradient_descent_2000_iterations"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &gd))
+        });
+    }
+    group.finish();
+}
+
+fn bench_parts(c: &mut Criterion) {
+    let (shapes, couplings) = random_problem(2);
+    let p = CoupleParams::new(K);
+    let problem = CoupledProblem::new(
+        &shapes,
+        &couplings,
+        K,
+        p.mu,
+        p.penalty,
+        p.eigenvalue_scaling,
+        p.coupling_scaling,
+    )
+    .unwrap();
+    let mut rng = Rng::new(3);
+    let x: Vec<Mat<f64>> = (0..2)
+        .map(|_| gaussian(&mut rng, KP, K).qr().compute_thin_Q())
+        .collect();
+    let mut g: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
+    c.bench_function("cost/value_and_gradient", |b| {
+        b.iter(|| problem.value_and_gradient(black_box(&x), &mut g))
+    });
+    c.bench_function("cost/precondition", |b| {
+        b.iter(|| {
+            let mut v = g.clone();
+            problem.precondition(black_box(&x), &mut v)
+        })
+    });
+    let m = Stiefel::new(KP, K).unwrap();
+    let xi = m.project(x[0].as_ref(), gaussian(&mut rng, KP, K).as_ref());
+    for (name, r) in [("qr", Retraction::Qr), ("polar", Retraction::Polar)] {
+        c.bench_function(&format!("retraction/{name}"), |b| {
+            b.iter(|| {
+                m.retract(black_box(x[0].as_ref()), xi.as_ref(), 0.1, r)
+                    .unwrap()
+            })
+        });
+    }
+    c.bench_function("stiefel/project", |b| {
+        b.iter(|| m.project(black_box(x[0].as_ref()), xi.as_ref()))
+    });
+}
+
+criterion_group!(benches, bench_couple, bench_parts);
+criterion_main!(benches);

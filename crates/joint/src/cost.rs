@@ -1,0 +1,44 @@
+//! The objective seen by the optimizer: a smooth function on a product of
+//! Stiefel manifolds, evaluated through its extension to the ambient space.
+//!
+//! The optimizer ([`crate::optimize`]) knows nothing about Laplacians: it
+//! needs $f(X)$ and the **Euclidean** gradient $\nabla f(X)$ of a smooth
+//! extension of $f$ to $\mathbb{R}^{n_1\times p_1}\times\dots$; it forms the
+//! Riemannian gradient itself by tangent projection.
+
+use faer::Mat;
+
+/// A smooth objective $f(A_1, \dots, A_N)$ on a product of Stiefel manifolds.
+pub trait Cost {
+    /// $f(X)$ at the point `x` (one matrix per factor).
+    fn value(&self, x: &[Mat<f64>]) -> f64;
+
+    /// $f(X)$ and the Euclidean gradient $\nabla f(X)$, written into `grad`
+    /// (one matrix per factor, the shapes of `x`; overwritten, not
+    /// accumulated). Returns $f(X)$.
+    fn value_and_gradient(&self, x: &[Mat<f64>], grad: &mut [Mat<f64>]) -> f64;
+
+    /// Applies a preconditioner $P \approx (\nabla^2 f)^{-1}$ — a fixed
+    /// symmetric positive definite operator on the ambient space — to `xi`
+    /// in place, and returns `true`; the default has none and returns
+    /// `false` without touching `xi`. The optimizer projects the result onto
+    /// the tangent space ($\Pi P \Pi$ is then positive definite there).
+    fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
+        let _ = (x, xi);
+        false
+    }
+}
+
+impl<C: Cost + ?Sized> Cost for &C {
+    fn value(&self, x: &[Mat<f64>]) -> f64 {
+        (**self).value(x)
+    }
+
+    fn value_and_gradient(&self, x: &[Mat<f64>], grad: &mut [Mat<f64>]) -> f64 {
+        (**self).value_and_gradient(x, grad)
+    }
+
+    fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
+        (**self).precondition(x, xi)
+    }
+}

@@ -1,0 +1,78 @@
+//! The coupling term of eq. 10 and its gradients.
+//!
+//! With the residual $E = P\bar\Phi_s A_s - Q\bar\Phi_t A_t$ ($l\times k$) and
+//! $V = \operatorname{diag}(v)$:
+//!
+//! $$c(A_s, A_t) = \lVert E V\rVert_F^2,\qquad
+//! \nabla_{A_s} c = 2(P\bar\Phi_s)^\top E V^2,\qquad
+//! \nabla_{A_t} c = -2(Q\bar\Phi_t)^\top E V^2.$$
+
+use faer::{Mat, MatRef};
+
+use crate::linalg::mul;
+
+/// The residual $E = R_s A_s - R_t A_t$.
+pub(crate) fn residual(
+    rows_s: MatRef<'_, f64>,
+    a_s: MatRef<'_, f64>,
+    rows_t: MatRef<'_, f64>,
+    a_t: MatRef<'_, f64>,
+) -> Mat<f64> {
+    let mut e = mul(rows_s, a_s);
+    faer::linalg::matmul::matmul(
+        e.as_mut(),
+        faer::Accum::Add,
+        rows_t,
+        a_t,
+        -1.0,
+        faer::Par::Seq,
+    );
+    e
+}
+
+/// The value $\lVert EV\rVert_F^2$ (`v2` holds $v_j^2$, `None` is $V = I$),
+/// and if `grads` is given, `weight` times the gradients **added** to
+/// $(G_s, G_t)$.
+pub(crate) fn coupling(
+    rows_s: MatRef<'_, f64>,
+    a_s: MatRef<'_, f64>,
+    rows_t: MatRef<'_, f64>,
+    a_t: MatRef<'_, f64>,
+    v2: Option<&[f64]>,
+    weight: f64,
+    grads: Option<(&mut Mat<f64>, &mut Mat<f64>)>,
+) -> f64 {
+    let mut e = residual(rows_s, a_s, rows_t, a_t);
+    let mut value = 0.0;
+    for j in 0..e.ncols() {
+        let w = v2.map_or(1.0, |v| v[j]);
+        for i in 0..e.nrows() {
+            let x = e[(i, j)];
+            value += w * x * x;
+            e[(i, j)] = w * x; // E V²
+        }
+    }
+    if let Some((gs, gt)) = grads {
+        if weight != 0.0 {
+            let par = faer::Par::Seq;
+            let acc = faer::Accum::Add;
+            faer::linalg::matmul::matmul(
+                gs.as_mut(),
+                acc,
+                rows_s.transpose(),
+                e.as_ref(),
+                2.0 * weight,
+                par,
+            );
+            faer::linalg::matmul::matmul(
+                gt.as_mut(),
+                acc,
+                rows_t.transpose(),
+                e.as_ref(),
+                -2.0 * weight,
+                par,
+            );
+        }
+    }
+    value
+}

@@ -1,0 +1,70 @@
+//! The off-diagonality penalties of eqs. 9 and 11 and their gradients.
+//!
+//! With $M = A^\top\Lambda A$ ($\Lambda = \operatorname{diag}(\lambda)$,
+//! $A \in \mathbb{R}^{k'\times k}$, $M$ symmetric $k \times k$):
+//!
+//! | penalty | value | Euclidean gradient |
+//! |---|---|---|
+//! | [`Penalty::Off`] (eq. 9) | $\operatorname{off}(M) = \sum_{i\ne j} m_{ij}^2$ | $4\Lambda A\,(M - \operatorname{Diag}(M))$ |
+//! | [`Penalty::Ordered`] (eq. 11) | $\lVert M - \Lambda_k\rVert_F^2$ | $4\Lambda A\,(M - \Lambda_k)$ |
+//!
+//! $\Lambda_k = \operatorname{diag}(\lambda_1, \dots, \lambda_k)$.
+
+use faer::{Mat, MatRef};
+
+use crate::linalg::{diag_mul, tmul};
+
+/// The off-diagonality penalty of each shape.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Penalty {
+    /// Eq. 9, $\operatorname{off}(A^\top\bar\Lambda A)$: invariant under
+    /// rotations inside eigenspaces, so it does *not* order the coupled
+    /// functions (any orthogonal mixing of exact eigenvectors is optimal).
+    Off,
+    /// Eq. 11, $\lVert A^\top\bar\Lambda A - \bar\Lambda_k\rVert_F^2$: also
+    /// pulls the diagonal to the original eigenvalues, so the coupled basis
+    /// is ordered by frequency. The paper uses it in all experiments (default).
+    #[default]
+    Ordered,
+}
+
+/// The value of the penalty at `a`, and (if `grad` is given) its gradient
+/// times `weight` **added** to `grad`. `evals` are the $k'$ diagonal entries
+/// of $\Lambda$; the value is not multiplied by `weight`.
+pub(crate) fn penalty(
+    penalty: Penalty,
+    evals: &[f64],
+    a: MatRef<'_, f64>,
+    weight: f64,
+    grad: Option<&mut Mat<f64>>,
+) -> f64 {
+    let la = diag_mul(evals, a);
+    let mut r = tmul(a, la.as_ref());
+    let k = a.ncols();
+    // Symmetrize against rounding: M is symmetric in exact arithmetic.
+    for j in 0..k {
+        for i in 0..j {
+            let m = 0.5 * (r[(i, j)] + r[(j, i)]);
+            r[(i, j)] = m;
+            r[(j, i)] = m;
+        }
+    }
+    for i in 0..k {
+        r[(i, i)] = match penalty {
+            Penalty::Off => 0.0,
+            Penalty::Ordered => r[(i, i)] - evals[i],
+        };
+    }
+    let value = crate::linalg::norm2(r.as_ref());
+    if let Some(g) = grad {
+        faer::linalg::matmul::matmul(
+            g.as_mut(),
+            faer::Accum::Add,
+            la.as_ref(),
+            r.as_ref(),
+            4.0 * weight,
+            faer::Par::Seq,
+        );
+    }
+    value
+}

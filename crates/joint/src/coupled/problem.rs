@@ -1,0 +1,420 @@
+//! The coupled objective (eqs. 10/11, normalized) as a [`Cost`].
+
+use faer::Mat;
+
+use super::coupling_term::coupling;
+use super::input::{Coupling, ShapeSpectrum, validate};
+use super::penalty::{Penalty, penalty};
+use crate::Cost;
+use crate::error::JointError;
+use crate::manifold::{Stiefel, StiefelProduct};
+
+/// How the eigenvalues enter the off-diagonality penalty.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EigenvalueScaling {
+    /// Divide the eigenvalues of shape $s$ by $\sigma_s = \max_i |\lambda_i|$
+    /// (for an ascending non-negative spectrum, the largest eigenvalue used,
+    /// $\lambda_{k'}$): $\tilde\Lambda_s = \bar\Lambda_s/\sigma_s$ has entries
+    /// in $[0, 1]$, so the penalty is dimensionless, of order one, and
+    /// invariant to the scale of the mesh ($\lambda \propto 1/\text{length}^2$).
+    /// The penalty of shape $s$ is the raw one divided by $\sigma_s^2$.
+    /// Default.
+    #[default]
+    Largest,
+    /// $\sigma_s = 1$: the paper's raw eqs. 9/11.
+    Raw,
+}
+
+/// How the eigenvector rows of a coupling are normalized.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CouplingScaling {
+    /// Each side's rows are divided by the root of their expected energy in
+    /// $k$ coupled functions: the term of coupling $e = (s, t)$ is
+    /// $$\mu\,\Big\lVert\Big(\frac{P\bar\Phi_s}{\sqrt{e_s}} A_s - \frac{Q\bar\Phi_t}{\sqrt{e_t}} A_t\Big)V\Big\rVert_F^2,
+    /// \qquad e_s = \frac{k}{k'_s}\lVert P\bar\Phi_s\rVert_F^2\,\overline{v^2},\quad
+    /// e_t = \frac{k}{k'_t}\lVert Q\bar\Phi_t\rVert_F^2\,\overline{v^2},$$
+    /// $\overline{v^2}$ the mean of the squared weights. All $k'$ columns
+    /// enter, so $e_s$ does not change when the eigenvectors are rotated
+    /// inside an eigenspace (or sign-flipped): an exactly coupled solution
+    /// stays exact under the scaling.
+    ///
+    /// The term is then a *relative* squared residual: $0$ for perfectly
+    /// coupled bases, about $2$ for uncorrelated ones, independent of the
+    /// number $l$ of correspondences (energies grow like $l$), of each
+    /// mesh's scale and resolution ($D$-orthonormal eigenvectors scale like
+    /// $1/\sqrt{\text{area}}$, so shapes of different areas are compared
+    /// fairly) and of the scale of $V$. For shapes of equal area it is the
+    /// paper's term with $\mu_{\text{paper}} = \mu/e$. Together with
+    /// [`EigenvalueScaling::Largest`] the default $\mu = 1$ weighs coupling
+    /// and diagonality comparably on any mesh. Default.
+    #[default]
+    Energy,
+    /// No scaling: $\mu$ is the paper's raw weight,
+    /// $\mu\lVert(P\bar\Phi_s A_s - Q\bar\Phi_t A_t)V\rVert_F^2$.
+    Raw,
+}
+
+/// The weighted terms of the objective at a point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectiveTerms {
+    /// Per shape, the (scaled) off-diagonality penalty.
+    pub penalties: Vec<f64>,
+    /// Per coupling, the (scaled) coupling term including $\mu$.
+    pub couplings: Vec<f64>,
+}
+
+impl ObjectiveTerms {
+    /// The objective, the sum of all terms.
+    pub fn total(&self) -> f64 {
+        self.penalties.iter().sum::<f64>() + self.couplings.iter().sum::<f64>()
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Edge {
+    source: usize,
+    target: usize,
+    rows_source: Mat<f64>,
+    rows_target: Mat<f64>,
+    v2: Option<Vec<f64>>,
+}
+
+/// The objective of the coupled problem on
+/// $\mathrm{St}(k'_1, k) \times \dots \times \mathrm{St}(k'_N, k)$:
+///
+/// $$f(A_1, \dots, A_N) = \sum_s p\big(A_s^\top\tilde\Lambda_s A_s\big)
+/// + \mu\sum_{e = (s,t)} \big\lVert (\alpha_e P\bar\Phi_s A_s - \beta_e Q\bar\Phi_t A_t) V_e\big\rVert_F^2,$$
+///
+/// $p$ the [`Penalty`] (eq. 9 or 11, with $\tilde\Lambda_{s,k}$ as the target
+/// of eq. 11), $\tilde\Lambda_s = \bar\Lambda_s/\sigma_s$
+/// ([`EigenvalueScaling`]) and row scales $\alpha_e = e_s^{-1/2}$,
+/// $\beta_e = e_t^{-1/2}$ ([`CouplingScaling`]). For two shapes and raw
+/// scalings ($\sigma = \alpha = \beta = 1$) this is exactly eq. 10 (penalty
+/// eq. 9) or its eq. 11 variant. The gradients are those of METHOD.md §3
+/// with $\tilde\Lambda$ and the scaled rows in place of $\bar\Lambda$, $P\bar\Phi$, $Q\bar\Psi$.
+#[derive(Clone, Debug)]
+pub struct CoupledProblem {
+    k: usize,
+    penalty: Penalty,
+    evals: Vec<Vec<f64>>,
+    lambda_scales: Vec<f64>,
+    row_scales: Vec<[f64; 2]>,
+    mu: f64,
+    edges: Vec<Edge>,
+    manifold: StiefelProduct,
+    preconditioner: Option<Preconditioner>,
+}
+
+/// Per column $j$ of the stacked variable $[A_1; \dots; A_N]$, a Cholesky
+/// factor of $K_j = 2\mu\sum_e v_{e,j}^2 J_e^\top J_e + \operatorname{diag}(c_{\cdot j}) + \delta I$.
+#[derive(Clone, Debug)]
+struct Preconditioner {
+    offsets: Vec<usize>,
+    /// $K_j^{-1}$, explicit: one small matrix-vector product per column is
+    /// several times faster than two triangular solves at these sizes.
+    inverses: Vec<Mat<f64>>,
+}
+
+impl CoupledProblem {
+    /// Builds the problem for $k$ coupled functions with coupling weight `mu`.
+    ///
+    /// # Errors
+    ///
+    /// Every inconsistency of the input is reported by shape or coupling
+    /// index ([`JointError`]); `mu` must be finite and $\ge 0$.
+    pub fn new(
+        shapes: &[ShapeSpectrum],
+        couplings: &[Coupling],
+        k: usize,
+        mu: f64,
+        penalty: Penalty,
+        eigenvalue_scaling: EigenvalueScaling,
+        coupling_scaling: CouplingScaling,
+    ) -> Result<Self, JointError> {
+        validate(shapes, couplings, k)?;
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(JointError::InvalidParams(
+                "mu must be finite and non-negative",
+            ));
+        }
+        let mut lambda_scales = Vec::with_capacity(shapes.len());
+        let mut evals = Vec::with_capacity(shapes.len());
+        for (shape, s) in shapes.iter().enumerate() {
+            let sigma = match eigenvalue_scaling {
+                EigenvalueScaling::Raw => 1.0,
+                EigenvalueScaling::Largest => {
+                    let m = s.evals.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                    if m == 0.0 {
+                        return Err(JointError::ZeroSpectrum { shape });
+                    }
+                    m
+                }
+            };
+            lambda_scales.push(sigma);
+            evals.push(s.evals.iter().map(|v| v / sigma).collect());
+        }
+        let mut edges = Vec::with_capacity(couplings.len());
+        let mut row_scales = Vec::with_capacity(couplings.len());
+        for (index, c) in couplings.iter().enumerate() {
+            let v2: Option<Vec<f64>> = c
+                .weights
+                .as_ref()
+                .map(|w| w.iter().map(|v| v * v).collect());
+            let mut scales = [1.0; 2];
+            if coupling_scaling == CouplingScaling::Energy {
+                let mean_v2 = v2
+                    .as_ref()
+                    .map_or(1.0, |v| v.iter().sum::<f64>() / k as f64);
+                for (scale, rows) in scales.iter_mut().zip([&c.rows_source, &c.rows_target]) {
+                    let energy = crate::linalg::norm2(rows.as_ref()) * k as f64
+                        / rows.ncols() as f64
+                        * mean_v2;
+                    if !(energy > 0.0 && energy.is_finite()) {
+                        return Err(JointError::ZeroCouplingEnergy { coupling: index });
+                    }
+                    *scale = 1.0 / energy.sqrt();
+                }
+            }
+            let scaled =
+                |m: &Mat<f64>, a: f64| Mat::from_fn(m.nrows(), m.ncols(), |i, j| a * m[(i, j)]);
+            row_scales.push(scales);
+            edges.push(Edge {
+                source: c.source,
+                target: c.target,
+                rows_source: scaled(&c.rows_source, scales[0]),
+                rows_target: scaled(&c.rows_target, scales[1]),
+                v2,
+            });
+        }
+        let factors = shapes
+            .iter()
+            .map(|s| Stiefel::new(s.k_prime(), k))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| JointError::InvalidParams("k must satisfy 1 <= k <= k'"))?;
+        let preconditioner = build_preconditioner(&evals, &edges, k, mu);
+        Ok(Self {
+            preconditioner,
+            k,
+            penalty,
+            evals,
+            lambda_scales,
+            row_scales,
+            mu,
+            edges,
+            manifold: StiefelProduct::new(factors),
+        })
+    }
+
+    /// $k$, the number of coupled functions.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+
+    /// The product manifold of the variables.
+    pub fn manifold(&self) -> &StiefelProduct {
+        &self.manifold
+    }
+
+    /// $\sigma_s$ per shape ([`EigenvalueScaling`]).
+    pub fn lambda_scales(&self) -> &[f64] {
+        &self.lambda_scales
+    }
+
+    /// The row scales $[\alpha_e, \beta_e]$ per coupling ([`CouplingScaling`]).
+    pub fn row_scales(&self) -> &[[f64; 2]] {
+        &self.row_scales
+    }
+
+    /// The coupling weight $\mu$.
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+
+    /// The individual weighted terms at `x` (one $k'_s\times k$ matrix per shape).
+    ///
+    /// # Panics
+    ///
+    /// If `x` does not match [`CoupledProblem::manifold`].
+    pub fn terms(&self, x: &[Mat<f64>]) -> ObjectiveTerms {
+        assert_eq!(x.len(), self.evals.len());
+        let penalties = self
+            .evals
+            .iter()
+            .zip(x)
+            .map(|(ev, a)| penalty(self.penalty, ev, a.as_ref(), 1.0, None))
+            .collect();
+        let couplings = self
+            .edges
+            .iter()
+            .map(|e| {
+                self.mu
+                    * coupling(
+                        e.rows_source.as_ref(),
+                        x[e.source].as_ref(),
+                        e.rows_target.as_ref(),
+                        x[e.target].as_ref(),
+                        e.v2.as_deref(),
+                        0.0,
+                        None,
+                    )
+            })
+            .collect();
+        ObjectiveTerms {
+            penalties,
+            couplings,
+        }
+    }
+}
+
+impl Cost for CoupledProblem {
+    fn value(&self, x: &[Mat<f64>]) -> f64 {
+        self.terms(x).total()
+    }
+
+    fn value_and_gradient(&self, x: &[Mat<f64>], grad: &mut [Mat<f64>]) -> f64 {
+        assert_eq!(x.len(), self.evals.len());
+        assert_eq!(grad.len(), self.evals.len());
+        let mut value = 0.0;
+        for ((ev, a), g) in self.evals.iter().zip(x).zip(grad.iter_mut()) {
+            g.as_mut().fill(0.0);
+            value += penalty(self.penalty, ev, a.as_ref(), 1.0, Some(g));
+        }
+        for e in &self.edges {
+            // Two distinct indices (validated), so split the slice.
+            let (gs, gt) = two_mut(grad, e.source, e.target);
+            value += self.mu
+                * coupling(
+                    e.rows_source.as_ref(),
+                    x[e.source].as_ref(),
+                    e.rows_target.as_ref(),
+                    x[e.target].as_ref(),
+                    e.v2.as_deref(),
+                    self.mu,
+                    Some((gs, gt)),
+                );
+        }
+        value
+    }
+
+    fn precondition(&self, _x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
+        let Some(p) = &self.preconditioner else {
+            return false;
+        };
+        let n = p.offsets[p.offsets.len() - 1];
+        let mut stacked = Mat::<f64>::zeros(n, self.k);
+        for (s, m) in xi.iter().enumerate() {
+            stacked
+                .as_mut()
+                .submatrix_mut(p.offsets[s], 0, m.nrows(), self.k)
+                .copy_from(m.as_ref());
+        }
+        let mut out = Mat::<f64>::zeros(n, self.k);
+        for (j, inv) in p.inverses.iter().enumerate() {
+            faer::linalg::matmul::matmul(
+                out.as_mut().subcols_mut(j, 1),
+                faer::Accum::Replace,
+                inv.as_ref(),
+                stacked.as_ref().subcols(j, 1),
+                1.0,
+                faer::Par::Seq,
+            );
+        }
+        for (s, m) in xi.iter_mut().enumerate() {
+            let rows = m.nrows();
+            m.as_mut()
+                .copy_from(out.as_ref().submatrix(p.offsets[s], 0, rows, self.k));
+        }
+        true
+    }
+}
+
+/// The preconditioner of [`CoupledProblem`]: per column
+/// $j$, the exact Euclidean Hessian of the coupling terms (which act on
+/// column $j$ of every $A_s$ through $2\mu v_j^2 J_e^\top J_e$, $J_e =
+/// [\,\alpha P\bar\Phi_s \; -\beta Q\bar\Phi_t\,]$ placed in the stacked
+/// rows of $s$ and $t$) plus the penalty's curvature at the eigenbasis,
+/// $c_{ij} = 2(\tilde\lambda_i - \tilde\lambda_j)^2$ for row $i$ of shape
+/// $s$ (the curvature of a rotation of $\phi_j$ towards $\phi_i$), plus
+/// $\delta = 10^{-3}\operatorname{tr}(K_j)/n$ to keep it definite. `None`
+/// when a factorization fails (the optimizer then runs unpreconditioned).
+fn build_preconditioner(
+    evals: &[Vec<f64>],
+    edges: &[Edge],
+    k: usize,
+    mu: f64,
+) -> Option<Preconditioner> {
+    let mut offsets = Vec::with_capacity(evals.len() + 1);
+    let mut n = 0;
+    for e in evals {
+        offsets.push(n);
+        n += e.len();
+    }
+    offsets.push(n);
+    // Gram blocks per edge: RᵀR of both sides and the cross term.
+    let grams: Vec<[Mat<f64>; 3]> = edges
+        .iter()
+        .map(|e| {
+            [
+                crate::linalg::tmul(e.rows_source.as_ref(), e.rows_source.as_ref()),
+                crate::linalg::tmul(e.rows_target.as_ref(), e.rows_target.as_ref()),
+                crate::linalg::tmul(e.rows_source.as_ref(), e.rows_target.as_ref()),
+            ]
+        })
+        .collect();
+    let mut factors = Vec::with_capacity(k);
+    for j in 0..k {
+        let mut kj = Mat::<f64>::zeros(n, n);
+        for (e, [gss, gtt, gst]) in edges.iter().zip(&grams) {
+            let w = 2.0 * mu * e.v2.as_ref().map_or(1.0, |v| v[j]);
+            if w == 0.0 {
+                continue;
+            }
+            let (os, ot) = (offsets[e.source], offsets[e.target]);
+            for b in 0..gss.ncols() {
+                for a in 0..gss.nrows() {
+                    kj[(os + a, os + b)] += w * gss[(a, b)];
+                }
+            }
+            for b in 0..gtt.ncols() {
+                for a in 0..gtt.nrows() {
+                    kj[(ot + a, ot + b)] += w * gtt[(a, b)];
+                }
+            }
+            for b in 0..gst.ncols() {
+                for a in 0..gst.nrows() {
+                    kj[(os + a, ot + b)] -= w * gst[(a, b)];
+                    kj[(ot + b, os + a)] -= w * gst[(a, b)];
+                }
+            }
+        }
+        for (s, ev) in evals.iter().enumerate() {
+            for (i, li) in ev.iter().enumerate() {
+                let d = li - ev[j];
+                kj[(offsets[s] + i, offsets[s] + i)] += 2.0 * d * d;
+            }
+        }
+        let trace: f64 = (0..n).map(|i| kj[(i, i)]).sum();
+        let delta = 1e-3 * trace / n as f64 + f64::MIN_POSITIVE;
+        for i in 0..n {
+            kj[(i, i)] += delta;
+        }
+        let llt = kj.llt(faer::Side::Lower).ok()?;
+        factors.push(faer::linalg::solvers::DenseSolveCore::inverse(&llt));
+    }
+    Some(Preconditioner {
+        offsets,
+        inverses: factors,
+    })
+}
+
+/// Mutable references to two distinct elements.
+fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
+    assert_ne!(i, j);
+    if i < j {
+        let (a, b) = v.split_at_mut(j);
+        (&mut a[i], &mut b[0])
+    } else {
+        let (a, b) = v.split_at_mut(i);
+        (&mut b[0], &mut a[j])
+    }
+}

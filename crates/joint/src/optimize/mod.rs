@@ -1,0 +1,53 @@
+//! Riemannian optimization on products of Stiefel manifolds.
+//!
+//! [`minimize`] runs one of two first-order methods ([`Method`]) on a
+//! [`Cost`](crate::Cost) over a [`StiefelProduct`](crate::manifold::StiefelProduct):
+//!
+//! - **Riemannian L-BFGS** (default, [`Method::Lbfgs`]): the two-loop
+//!   recursion on the last [`Params::memory`] curvature pairs
+//!   $(s_i, y_i)$, all kept in the current tangent space by vector transport
+//!   by projection; initial Hessian $\gamma I$ with
+//!   $\gamma = \langle s, y\rangle / \langle y, y\rangle$; pairs with
+//!   $\langle s, y\rangle \le \epsilon\lVert s\rVert\lVert y\rVert$ are
+//!   skipped (cautious update). When the L-BFGS direction $d$ is not a
+//!   descent direction ($\langle \operatorname{grad} f, d\rangle \ge 0$) or
+//!   its line search fails, the memory is cleared and the iteration falls
+//!   back to steepest descent.
+//! - **Riemannian gradient descent** ([`Method::GradientDescent`]) with
+//!   Armijo backtracking, for comparison. Each iteration reuses twice the
+//!   previous step as the first trial.
+//!
+//! The line search ([`LineSearchParams`]) enforces the Armijo condition
+//! $f(R_x(t d)) \le f(x) + c_1 t \langle \operatorname{grad} f(x), d\rangle$
+//! and, for L-BFGS, the weak Wolfe curvature condition
+//! $\langle \operatorname{grad} f(R_x(td)), \mathcal{T}(d)\rangle \ge c_2\langle
+//! \operatorname{grad} f(x), d\rangle$ by bracketing and bisection
+//! (the curvature test is cheap here: the gradient comes with the value).
+//! **No accepted step increases the objective.**
+//!
+//! A cost may offer a preconditioner ([`Cost::precondition`](crate::Cost::precondition));
+//! L-BFGS then uses $H_0 = \gamma P$ with $\gamma = \langle s,y\rangle/\langle y, Py\rangle$
+//! ([`Params::precondition`]).
+//!
+//! # Why L-BFGS is the default
+//!
+//! Measured with `benches/couple.rs` (coupled problem, eq. 11, $k = 20$,
+//! $k' = 40$, $l = 40$, unrelated random rows, 2 shared cores): preconditioned
+//! L-BFGS 44 ms to the default tolerance, unpreconditioned L-BFGS 73 ms,
+//! gradient descent 287 ms for its 2000-iteration budget *without* reaching
+//! it (its convergence is linear with the rate set by the condition number
+//! of the Riemannian Hessian, which the eigenvalue gaps
+//! $(\tilde\lambda_i - \tilde\lambda_j)^2$ and the rank-deficient coupling
+//! make large). On the Brockett test cost L-BFGS needs several times fewer
+//! iterations than gradient descent (`tests/optimize.rs`).
+
+mod error;
+mod info;
+mod lbfgs;
+mod line_search;
+mod params;
+
+pub use error::OptimizeError;
+pub use info::{Info, StopReason};
+pub use lbfgs::minimize;
+pub use params::{LineSearchParams, Method, Params};

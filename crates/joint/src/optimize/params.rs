@@ -1,0 +1,156 @@
+//! Parameters of [`minimize`](super::minimize).
+
+use crate::manifold::Retraction;
+
+/// The optimization method.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Riemannian L-BFGS with a weak Wolfe line search (default).
+    #[default]
+    Lbfgs,
+    /// Riemannian steepest descent with Armijo backtracking.
+    GradientDescent,
+}
+
+/// Line search parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineSearchParams {
+    /// Armijo (sufficient decrease) constant $c_1 \in (0, 1)$. Default $10^{-4}$.
+    pub armijo: f64,
+    /// Weak Wolfe curvature constant $c_2 \in (c_1, 1)$, used by L-BFGS only;
+    /// `None` disables the curvature test (pure Armijo backtracking).
+    /// Default `Some(0.9)`, the usual value for quasi-Newton methods.
+    pub wolfe: Option<f64>,
+    /// Step reduction factor of backtracking, in $(0, 1)$. Default $0.5$.
+    pub backtrack: f64,
+    /// Maximum cost evaluations per line search. Default 40.
+    pub max_evaluations: usize,
+    /// Length (in the ambient Frobenius norm) of the very first trial step,
+    /// taken along steepest descent: $t_0 = \min(1, \ell_0 / \lVert\operatorname{grad} f\rVert)$
+    /// with $\ell_0$ this value. Default $0.1$ (a Stiefel point has norm
+    /// $\sqrt{k}$).
+    pub initial_step_length: f64,
+}
+
+impl Default for LineSearchParams {
+    fn default() -> Self {
+        Self {
+            armijo: 1e-4,
+            wolfe: Some(0.9),
+            backtrack: 0.5,
+            max_evaluations: 40,
+            initial_step_length: 0.1,
+        }
+    }
+}
+
+/// Parameters of [`minimize`](super::minimize).
+///
+/// The iteration stops successfully when the Riemannian gradient norm
+/// satisfies $\lVert\operatorname{grad} f(x)\rVert \le \max(\tau_{abs},
+/// \tau_{rel}\lVert\operatorname{grad} f(x_0)\rVert)$
+/// ([`StopReason::GradientTolerance`](super::StopReason::GradientTolerance)), or when
+/// the objective stalls: $f_{i-m} - f_i \le \tau_{stall}\,|f_i|$ over the
+/// last $m$ = [`Params::stall_iterations`] iterations
+/// ([`StopReason::Stalled`](super::StopReason::Stalled)). It fails after
+/// [`Params::max_iterations`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Method. Default [`Method::Lbfgs`].
+    pub method: Method,
+    /// L-BFGS memory (number of stored pairs). Default 10.
+    pub memory: usize,
+    /// Transport every stored pair to the new tangent space at each
+    /// iteration (the textbook Riemannian L-BFGS), instead of forming only the
+    /// newest pair in the new tangent space and projecting the two-loop
+    /// result onto it. Default `false`: on random coupled problems
+    /// ($k' = 40$, $k = 20$, $l = 40$, four seeds) both needed about the same
+    /// number of iterations (634/641, 818/820, 1656/1355, 1120/1028), and skipping
+    /// the $4m$ projections per iteration halves its cost. The projected
+    /// direction $d = -\Pi_x(Hg)$ is still a descent direction, since $H$
+    /// is positive definite and $g$ tangent: $\langle g, d\rangle = -\langle g, Hg\rangle$.
+    pub transport_memory: bool,
+    /// Use the cost's preconditioner ([`Cost::precondition`](crate::Cost::precondition)),
+    /// if it has one, as L-BFGS's initial inverse Hessian $H_0 = \gamma P$
+    /// and for its steepest-descent steps. Default `true`. Gradient descent
+    /// never preconditions.
+    pub precondition: bool,
+    /// Iteration budget. Default 2000.
+    pub max_iterations: usize,
+    /// $\tau_{abs}$. Default $10^{-12}$.
+    pub gradient_abs_tolerance: f64,
+    /// $\tau_{rel}$. Default $10^{-5}$: the error of the minimizer is about
+    /// $\lVert\operatorname{grad} f\rVert/h$ ($h$ the curvature), while the
+    /// gradient cannot be driven below $\sim\sqrt{\epsilon |f| h}$, so much
+    /// smaller values end at the floating-point floor ([`StopReason::Stalled`](super::StopReason::Stalled)).
+    pub gradient_rel_tolerance: f64,
+    /// $m$ of the stall test; 0 disables it. Default 20.
+    pub stall_iterations: usize,
+    /// $\tau_{stall}$. Default $10^{-10}$: twenty iterations that change $f$
+    /// by less than $10^{-10}|f|$ mean the remaining progress is negligible
+    /// for the diagnostics we report (ratios to 3 digits); flat problems
+    /// (near-degenerate eigenvalues, few or noisy correspondences) otherwise
+    /// spend thousands of iterations polishing the gradient.
+    pub stall_tolerance: f64,
+    /// Retraction. Default [`Retraction::Qr`].
+    pub retraction: Retraction,
+    /// Largest accepted $\lVert X_0^\top X_0 - I\rVert_F$ per factor for the
+    /// starting point. Default $10^{-8}$.
+    pub feasibility_tolerance: f64,
+    /// Line search.
+    pub line_search: LineSearchParams,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            method: Method::Lbfgs,
+            memory: 10,
+            transport_memory: false,
+            precondition: true,
+            max_iterations: 2000,
+            gradient_abs_tolerance: 1e-12,
+            gradient_rel_tolerance: 1e-5,
+            stall_iterations: 20,
+            stall_tolerance: 1e-10,
+            retraction: Retraction::Qr,
+            feasibility_tolerance: 1e-8,
+            line_search: LineSearchParams::default(),
+        }
+    }
+}
+
+impl Params {
+    /// Checks the ranges of the parameters; returns a description of the
+    /// first violation.
+    pub(crate) fn validate(&self) -> Result<(), &'static str> {
+        let ls = &self.line_search;
+        if !(ls.armijo > 0.0 && ls.armijo < 1.0) {
+            return Err("line_search.armijo must lie in (0, 1)");
+        }
+        if let Some(c2) = ls.wolfe {
+            if !(c2 > ls.armijo && c2 < 1.0) {
+                return Err("line_search.wolfe must lie in (armijo, 1)");
+            }
+        }
+        if !(ls.backtrack > 0.0 && ls.backtrack < 1.0) {
+            return Err("line_search.backtrack must lie in (0, 1)");
+        }
+        if ls.max_evaluations == 0 {
+            return Err("line_search.max_evaluations must be positive");
+        }
+        if !(ls.initial_step_length > 0.0 && ls.initial_step_length.is_finite()) {
+            return Err("line_search.initial_step_length must be positive and finite");
+        }
+        if !(self.gradient_abs_tolerance >= 0.0 && self.gradient_rel_tolerance >= 0.0) {
+            return Err("gradient tolerances must be non-negative");
+        }
+        if self.stall_tolerance.is_nan() || self.stall_tolerance < 0.0 {
+            return Err("stall_tolerance must be non-negative");
+        }
+        if self.feasibility_tolerance.is_nan() || self.feasibility_tolerance < 0.0 {
+            return Err("feasibility_tolerance must be non-negative");
+        }
+        Ok(())
+    }
+}
