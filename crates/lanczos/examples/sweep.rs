@@ -19,7 +19,9 @@ fn main() {
     let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(d)).unwrap();
     let mut params = Params::with_k(k);
     if let Some(b) = args.get(2) {
-        params.block_size = *b;
+        if *b > 0 {
+            params.block_size = Some(*b);
+        }
     }
     if let Some(m) = args.get(3).filter(|m| **m > 0) {
         params.max_basis = Some(*m);

@@ -117,8 +117,8 @@ pub use operator::{Operator, PencilOperator};
 pub use output::{EIGS_JSON, EVALS_FILE, EVECS_FILE, report_json, write_outputs};
 pub use params::{
     AUTO_SHIFT_FACTOR, DEFAULT_BLOCK_SIZE, DEFAULT_DENSE_THRESHOLD, DEFAULT_K,
-    DEFAULT_MAX_RESTARTS, DEFAULT_SLICE_SIZE, DEFAULT_SLICE_THRESHOLD, DEFAULT_TOLERANCE, Params,
-    Progress, Shift,
+    DEFAULT_MAX_RESTARTS, DEFAULT_SLICE_SIZE, DEFAULT_SLICE_THRESHOLD, DEFAULT_TOLERANCE,
+    MAX_AUTO_BLOCK_SIZE, Params, Progress, Shift,
 };
 pub use pencil::{MassMatrix, Pencil};
 pub use residual::backward_errors;

@@ -7,11 +7,14 @@ use crate::shift_invert::Ordering;
 
 /// Default [`Params::k`].
 pub const DEFAULT_K: usize = 10;
-/// Default [`Params::block_size`]: at least the largest multiplicity
-/// expected (the icosphere's exact multiplicities are at most 5, the
-/// dimension of the largest irreducible representation of the icosahedral
-/// group), and large enough for efficient multi-right-hand-side solves.
+/// The smallest automatic block size ([`Params::block_size`] `None`, used
+/// for $k < 128$): at least the largest multiplicity expected (the
+/// icosphere's exact multiplicities are at most 5, the dimension of the
+/// largest irreducible representation of the icosahedral group), and large
+/// enough for efficient multi-right-hand-side solves.
 pub const DEFAULT_BLOCK_SIZE: usize = 8;
+/// The largest automatic block size (used for $k \ge 192$).
+pub const MAX_AUTO_BLOCK_SIZE: usize = 24;
 /// Default [`Params::tolerance`] on the backward error.
 pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 /// Default [`Params::max_restarts`].
@@ -73,11 +76,22 @@ pub struct Params {
     /// The shift. Default [`Shift::Auto`] (the $k$ smallest eigenvalues of a
     /// Laplacian).
     pub shift: Shift,
-    /// Block size $b$ of block Lanczos. Default [`DEFAULT_BLOCK_SIZE`]. An
-    /// eigenvalue of exact multiplicity above $b$ may lose copies in exact
-    /// arithmetic; the inertia check ([`Params::verify_inertia`]) detects it
-    /// and reruns with a fresh random block.
-    pub block_size: usize,
+    /// Block size $b$ of block Lanczos. `None` (default): with one shift,
+    /// chosen from $k$ as
+    /// $b = \min(\max(8 \lfloor k/64 \rfloor, 8), 24)$, i.e. 8 for
+    /// $k < 128$, 16 for $128 \le k < 192$, 24 above; with spectrum
+    /// slicing, 8 (measured fastest: 10,242-vertex icosphere, $k = 400$,
+    /// 3.8–4.1 s with $b = 8$ against 5.2–6.1 s with $b = 16$)
+    /// ([`DEFAULT_BLOCK_SIZE`], [`MAX_AUTO_BLOCK_SIZE`]). A larger $k$ needs
+    /// a larger basis, whose orthogonalization and restart products are
+    /// BLAS-3 with $b$ columns, and more solves, which are several times
+    /// cheaper per vector with many right-hand sides; measured on a
+    /// 40,962-vertex icosphere, $b = 24$ at $k = 200$ was about 20% faster
+    /// than $b = 8$, while at $k = 50$ $b = 8$ is fastest. An eigenvalue of
+    /// exact multiplicity above $b$ may lose copies in exact arithmetic; the
+    /// inertia check ([`Params::verify_inertia`]) detects it and reruns with
+    /// a fresh random block.
+    pub block_size: Option<usize>,
     /// Largest number of columns of the active Krylov basis (locked
     /// vectors excluded), rounded up to a multiple of the block size.
     /// `None` (default): $\max(2k', k' + 4b, 6b)$ where $k'$ is the number
@@ -125,7 +139,7 @@ impl Default for Params {
         Params {
             k: DEFAULT_K,
             shift: Shift::Auto,
-            block_size: DEFAULT_BLOCK_SIZE,
+            block_size: None,
             max_basis: None,
             tolerance: DEFAULT_TOLERANCE,
             max_restarts: DEFAULT_MAX_RESTARTS,
@@ -151,6 +165,19 @@ impl Params {
         }
     }
 
+    /// The block size in use: [`Params::block_size`], or the automatic
+    /// choice for the pairs wanted per shift (see there).
+    pub fn block(&self) -> usize {
+        self.block_size.unwrap_or_else(|| {
+            if self.k > self.slice_threshold && self.shift == Shift::Auto {
+                // Slicing: measured fastest with the smallest block.
+                DEFAULT_BLOCK_SIZE
+            } else {
+                (DEFAULT_BLOCK_SIZE * (self.k / 64)).clamp(DEFAULT_BLOCK_SIZE, MAX_AUTO_BLOCK_SIZE)
+            }
+        })
+    }
+
     /// Checks the ranges of the fields.
     ///
     /// # Errors
@@ -166,7 +193,7 @@ impl Params {
         if self.k == 0 {
             return bad("k", "0".into(), "at least 1");
         }
-        if self.block_size == 0 {
+        if self.block_size == Some(0) {
             return bad("block_size", "0".into(), "at least 1");
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
@@ -182,7 +209,7 @@ impl Params {
             }
         }
         if let Some(m) = self.max_basis {
-            if m < 2 * self.block_size {
+            if m < 2 * self.block() {
                 return bad("max_basis", format!("{m}"), "at least twice the block size");
             }
         }

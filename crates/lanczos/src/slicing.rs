@@ -80,7 +80,7 @@ pub(crate) fn solve_sliced(
 ) -> Result<Eigen, EigenError> {
     let n = pencil.n();
     let k = params.k;
-    let b = params.block_size;
+    let b = params.block();
     let mut info = Info::new(Method::Slicing, n);
     info.block_size = b;
     let t = Instant::now();

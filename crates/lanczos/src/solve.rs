@@ -100,7 +100,7 @@ fn solve_dense(pencil: &Pencil<'_>, params: &Params, sigma: f64) -> Result<Eigen
 
 /// Default active basis size for `want` pairs and block `b`.
 pub(crate) fn basis_size(params: &Params, want: usize) -> usize {
-    let b = params.block_size;
+    let b = params.block();
     let m = params
         .max_basis
         .unwrap_or_else(|| (2 * want).max(want + 4 * b).max(6 * b));
@@ -124,7 +124,7 @@ pub(crate) fn iterate(
     let sigma = fact.sigma();
     let cfg = Config {
         nev,
-        block: params.block_size,
+        block: params.block(),
         max_basis: basis_size(
             params,
             nev.saturating_sub(prior.map_or(0, |p| p.theta.len())),
@@ -206,7 +206,7 @@ fn solve_one_shift(
     info.factor_len = fact.factor_len();
     info.inertia = fact.inertia();
     info.shifts.push(sigma);
-    info.block_size = params.block_size;
+    info.block_size = params.block();
     info.max_basis = basis_size(params, k);
     let scale = pencil.diagonal_scale();
     let nu_sigma = fact.inertia().negative;

@@ -49,7 +49,7 @@ proptest! {
         let params = Params {
             k,
             dense_threshold: 0,
-            block_size: 4,
+            block_size: Some(4),
             shift: Shift::Value(0.0),
             ..Params::default()
         };

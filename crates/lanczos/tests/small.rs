@@ -253,3 +253,42 @@ fn refactor_reuses_symbolic_for_same_connectivity() {
     fresh.solve_in_place(x2.as_mut());
     assert!((&x1 - &x2).norm_max() <= 1e-10 * x2.norm_max());
 }
+
+#[test]
+fn automatic_block_size_follows_k() {
+    let b = |k: usize| Params::with_k(k).block();
+    assert_eq!(
+        (b(10), b(127), b(128), b(191), b(192), b(300)),
+        (8, 8, 16, 16, 24, 24)
+    );
+    // Slicing keeps the smallest block.
+    assert_eq!(b(1000), 8);
+    let fixed = Params {
+        block_size: Some(5),
+        ..Params::with_k(200)
+    };
+    assert_eq!(fixed.block(), 5);
+}
+
+#[test]
+fn large_k_with_large_block_agrees_with_dense() {
+    // k = 200: block 24, local-then-full Gram–Schmidt over a 408-column basis.
+    let lap = common::laplacian(&icosphere(4).unwrap());
+    let p = common::pencil(&lap);
+    let k = 200;
+    let eig = solve(&p, &lanczos(k)).unwrap();
+    assert_eq!(eig.info.method, Method::Lanczos);
+    assert_eq!(eig.info.block_size, 24);
+    common::check_eigen(&p, &eig, 1e-10);
+    assert!(
+        eig.info
+            .inertia_checks
+            .iter()
+            .all(|c| c.expected == c.found)
+    );
+    let (dv, _) = dense_eigen(&p, Par::Seq).unwrap();
+    for j in 0..k {
+        let rel = (eig.values[j] - dv[j]).abs() / dv[j].abs().max(1.0);
+        assert!(rel < 1e-9, "pair {j}: {} vs {}", eig.values[j], dv[j]);
+    }
+}

@@ -155,7 +155,15 @@ pub(crate) fn run<O: Operator>(
                     .copy_from(s.subcols(0, cols));
             }
         }
-        let _ = orthonormalize(op, v.as_ref().subcols(0, nl), nl, f.as_mut(), &mut rng, par);
+        let _ = orthonormalize(
+            op,
+            v.as_ref().subcols(0, nl),
+            nl,
+            None,
+            f.as_mut(),
+            &mut rng,
+            par,
+        );
         v.as_mut().subcols_mut(nl, b).copy_from(&f);
     }
     let mut h = Mat::<f64>::zeros(m_max + b, m_max);
@@ -163,16 +171,22 @@ pub(crate) fn run<O: Operator>(
     let mut ritz_left: Vec<f64>;
     loop {
         // Expansion.
+        let m0 = m;
         while m + b <= m_lim {
             let fstart = nl + m;
             let mut w = v.as_ref().subcols(fstart, b).to_owned();
             op.apply(w.as_mut());
             stats.iterations += 1;
             stats.solves += b;
+            // In exact arithmetic T F couples only to F, the block before
+            // it and, for the first block after a (re)start, to the kept
+            // Ritz vectors (the arrow of H): the local first pass.
+            let local_from = if m == m0 { nl } else { fstart - b };
             let (c, r) = orthonormalize(
                 op,
                 v.as_ref().subcols(0, fstart + b),
                 nl,
+                Some(local_from..fstart + b),
                 w.as_mut(),
                 &mut rng,
                 par,

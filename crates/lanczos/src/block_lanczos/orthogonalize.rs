@@ -33,52 +33,72 @@ fn b_norms(w: MatRef<'_, f64>, bw: MatRef<'_, f64>) -> Vec<f64> {
 }
 
 /// `w` ← `w` − `v` (`v`ᵀ $B$ `w`) until the norms settle; returns the
-/// accumulated coefficients (`v.ncols()` × `w.ncols()`).
+/// accumulated coefficients (`v.ncols()` × `w.ncols()`). `bw` holds
+/// $B$ `w` on entry and is kept equal to $B$ `w` on return.
 ///
 /// The first `locked` columns of `v` are converged eigenvectors: the
 /// components of a new block along them are of the order of their
 /// residuals, so one pass removes them to rounding and the repeated passes
 /// run against the other columns only.
+///
+/// `local`, when given, is the range of columns of `v` along which the
+/// block has components in exact arithmetic (for $w = T f$ in block
+/// Lanczos: the columns coupled to $f$ by the block-tridiagonal/arrow
+/// structure of $H$). A first, cheap pass projects against those only;
+/// it is always followed by at least one pass against all columns (the
+/// first of them including the locked ones), repeated by the usual
+/// norm-loss rule. The components left by the local pass are of the
+/// order of the basis' loss of orthogonality, so the full passes see the
+/// same situation as the second pass of classical Gram–Schmidt twice.
 pub(crate) fn project_out<O: Operator>(
     op: &O,
     v: MatRef<'_, f64>,
     locked: usize,
+    local: Option<std::ops::Range<usize>>,
     w: MatMut<'_, f64>,
+    bw: MatMut<'_, f64>,
     par: Par,
 ) -> Mat<f64> {
     let mut w = w;
-    let (n, b) = (w.nrows(), w.ncols());
+    let mut bw = bw;
+    let b = w.ncols();
     let mut c = Mat::<f64>::zeros(v.ncols(), b);
     if v.ncols() == 0 {
         return c;
     }
-    let mut bw = Mat::<f64>::zeros(n, b);
-    op.apply_b(bw.as_mut(), w.rb());
-    let mut before = b_norms(w.rb(), bw.as_ref());
+    let mut before = b_norms(w.rb(), bw.rb());
     let mut cp = Mat::<f64>::zeros(v.ncols(), b);
-    for pass in 0..MAX_PASSES {
-        let from = if pass == 0 { 0 } else { locked.min(v.ncols()) };
-        let vv = v.subcols(from, v.ncols() - from);
-        let mut cpp = cp.as_mut().subrows_mut(from, v.ncols() - from);
+    // Pass 0 is the local one when `local` is given; the full passes
+    // follow (the first of them over every column).
+    let local = local.filter(|r| r.start <= r.end && r.end <= v.ncols());
+    let first_full = usize::from(local.is_some());
+    for pass in 0..MAX_PASSES + first_full {
+        let (from, to) = match &local {
+            Some(r) if pass == 0 => (r.start, r.end),
+            _ if pass == first_full => (0, v.ncols()),
+            _ => (locked.min(v.ncols()), v.ncols()),
+        };
+        let vv = v.subcols(from, to - from);
+        let mut cpp = cp.as_mut().subrows_mut(from, to - from);
         matmul(
             cpp.rb_mut(),
             Accum::Replace,
             vv.transpose(),
-            bw.as_ref(),
+            bw.rb(),
             1.0,
             par,
         );
         matmul(w.rb_mut(), Accum::Add, vv, cpp.rb(), -1.0, par);
-        let mut cs = c.as_mut().subrows_mut(from, v.ncols() - from);
+        let mut cs = c.as_mut().subrows_mut(from, to - from);
         cs += cpp.rb();
-        op.apply_b(bw.as_mut(), w.rb());
-        let after = b_norms(w.rb(), bw.as_ref());
+        op.apply_b(bw.rb_mut(), w.rb());
+        let after = b_norms(w.rb(), bw.rb());
         let settled = after
             .iter()
             .zip(&before)
             .all(|(a, bf)| *a >= REPEAT_RATIO * bf);
         before = after;
-        if settled {
+        if settled && pass >= first_full {
             break;
         }
     }
@@ -89,27 +109,19 @@ pub(crate) fn project_out<O: Operator>(
 /// `w_old` ≈ `w_new` $R$ and the number of directions that were replaced
 /// by random ones (their rows of $R$ are zero). `scale` is the reference
 /// $B$-norm below which (times [`RANK_TOL`]) a direction is noise. The
-/// third value is the smallest singular value kept.
-fn svqb<O: Operator>(
-    op: &O,
+/// third value is the smallest singular value kept. `bw` is $B$ `w` on
+/// entry (not updated).
+fn svqb(
     w: MatMut<'_, f64>,
+    bw: MatRef<'_, f64>,
     scale: f64,
     rng: &mut SplitMix64,
     par: Par,
 ) -> (Mat<f64>, usize, f64) {
     let mut w = w;
     let (n, b) = (w.nrows(), w.ncols());
-    let mut bw = Mat::<f64>::zeros(n, b);
-    op.apply_b(bw.as_mut(), w.rb());
     let mut g = Mat::<f64>::zeros(b, b);
-    matmul(
-        g.as_mut(),
-        Accum::Replace,
-        w.rb().transpose(),
-        bw.as_ref(),
-        1.0,
-        par,
-    );
+    matmul(g.as_mut(), Accum::Replace, w.rb().transpose(), bw, 1.0, par);
     let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let Ok(eig) = g.self_adjoint_eigen(Side::Lower) else {
         // The eigensolver of a tiny symmetric matrix does not fail on finite
@@ -157,11 +169,13 @@ pub(crate) fn randomize(w: MatMut<'_, f64>, from: usize, to: usize, rng: &mut Sp
 }
 
 /// Makes `w` $B$-orthonormal and $B$-orthogonal to `v`: on return
-/// `w_old` = `v` $C$ + `w` $R$ (to rounding). Returns $(C, R)$.
+/// `w_old` = `v` $C$ + `w` $R$ (to rounding). Returns $(C, R)$. `local`
+/// as in [`project_out`].
 pub(crate) fn orthonormalize<O: Operator>(
     op: &O,
     v: MatRef<'_, f64>,
     locked: usize,
+    local: Option<std::ops::Range<usize>>,
     w: MatMut<'_, f64>,
     rng: &mut SplitMix64,
     par: Par,
@@ -171,17 +185,18 @@ pub(crate) fn orthonormalize<O: Operator>(
     let mut bw = Mat::<f64>::zeros(n, b);
     op.apply_b(bw.as_mut(), w.rb());
     let scale = b_norms(w.rb(), bw.as_ref()).into_iter().fold(0.0, f64::max);
-    let mut c = project_out(op, v, locked, w.rb_mut(), par);
-    let (r1, deficient, smallest) = svqb(op, w.rb_mut(), scale, rng, par);
+    let mut c = project_out(op, v, locked, local, w.rb_mut(), bw.as_mut(), par);
+    let (r1, deficient, smallest) = svqb(w.rb_mut(), bw.as_ref(), scale, rng, par);
+    op.apply_b(bw.as_mut(), w.rb());
     // Second round: re-project when random columns came in or a column was
     // scaled up strongly (its orthogonality to `v` is then only
     // ε·scale/smallest), and re-orthonormalize within the block.
     if deficient > 0 || smallest < REPROJECT_RATIO * scale {
-        let c2 = project_out(op, v, locked, w.rb_mut(), par);
+        let c2 = project_out(op, v, locked, None, w.rb_mut(), bw.as_mut(), par);
         // w_old = v C + w₁ R₁, w₁ = v C₂ + w₂  ⇒  C += C₂ R₁.
         matmul(c.as_mut(), Accum::Add, c2.as_ref(), r1.as_ref(), 1.0, par);
     }
-    let (r2, _, _) = svqb(op, w.rb_mut(), 1.0, rng, par);
+    let (r2, _, _) = svqb(w.rb_mut(), bw.as_ref(), 1.0, rng, par);
     let mut r = Mat::<f64>::zeros(b, b);
     matmul(
         r.as_mut(),

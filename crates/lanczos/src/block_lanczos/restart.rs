@@ -6,7 +6,7 @@ use faer::prelude::{Reborrow, ReborrowMut};
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 /// Rows per chunk of the in-place product (the scratch is `ROW_CHUNK × p`).
-const ROW_CHUNK: usize = 512;
+const ROW_CHUNK: usize = 2048;
 
 /// Ritz values of the symmetric part of `h` ordered by decreasing modulus
 /// (ties by decreasing value), with the matching eigenvectors as columns.
