@@ -22,8 +22,8 @@ pub struct Topology {
     /// Per edge: whether the two sides of an interior edge run in opposite
     /// directions (consistent orientation). `true` for non-interior edges.
     edge_consistent: Vec<bool>,
-    /// Directed boundary half-edges `(from, to)`, in the orientation of their triangle.
-    boundary_half_edges: Vec<[u32; 2]>,
+    /// Closed boundary loops (see [`Topology::boundary_loops`]).
+    boundary_loops: Vec<Vec<u32>>,
     vertex_component: Vec<Option<u32>>,
     n_components: usize,
     referenced: Vec<bool>,
@@ -97,7 +97,7 @@ impl Topology {
             edges,
             edge_face_count,
             edge_consistent,
-            boundary_half_edges,
+            boundary_loops: chain_boundary_loops(&boundary_half_edges),
             vertex_component,
             n_components: n_components as usize,
             referenced,
@@ -173,44 +173,8 @@ impl Topology {
     /// to the left). At non-manifold boundary vertices (more than two boundary
     /// edges meet) the walk takes the lowest unused continuation; an open
     /// chain that cannot be closed is still returned as one sequence.
-    pub fn boundary_loops(&self) -> Vec<Vec<u32>> {
-        // CSR of boundary half-edges by their start vertex, plus an undirected fallback.
-        let h = &self.boundary_half_edges;
-        let mut adj: Vec<(u32, u32, usize)> = Vec::with_capacity(2 * h.len());
-        for (k, &[a, b]) in h.iter().enumerate() {
-            adj.push((a, b, k));
-            adj.push((b, a, k));
-        }
-        adj.sort_unstable();
-        let mut used = vec![false; h.len()];
-        let mut loops = Vec::new();
-        for k0 in 0..h.len() {
-            if used[k0] {
-                continue;
-            }
-            used[k0] = true;
-            let [start, mut cur] = h[k0];
-            let mut lp = vec![start];
-            while cur != start {
-                lp.push(cur);
-                // Prefer an unused half-edge leaving `cur` in its own direction.
-                let lo = adj.partition_point(|&(a, _, _)| a < cur);
-                let hi = adj.partition_point(|&(a, _, _)| a <= cur);
-                let cand = adj[lo..hi]
-                    .iter()
-                    .filter(|&&(_, _, k)| !used[k])
-                    .min_by_key(|&&(_, _, k)| (h[k][0] != cur, k));
-                match cand {
-                    Some(&(_, b, k)) => {
-                        used[k] = true;
-                        cur = b;
-                    }
-                    None => break,
-                }
-            }
-            loops.push(lp);
-        }
-        loops
+    pub fn boundary_loops(&self) -> &[Vec<u32>] {
+        &self.boundary_loops
     }
 
     /// `V − E + F`, counting referenced vertices, unique edges and all triangles.
@@ -236,13 +200,53 @@ impl Topology {
         if !self.is_consistently_oriented() {
             return None;
         }
-        let b = self.boundary_loops().len() as i64;
+        let b = self.boundary_loops.len() as i64;
         let twice_g = 2 * self.n_components as i64 - b - self.euler_characteristic(n_triangles);
         if twice_g < 0 || twice_g % 2 != 0 {
             return None;
         }
         u32::try_from(twice_g / 2).ok()
     }
+}
+
+/// Chains directed boundary half-edges into loops (see [`Topology::boundary_loops`]).
+fn chain_boundary_loops(h: &[[u32; 2]]) -> Vec<Vec<u32>> {
+    // CSR of boundary half-edges by their start vertex, plus an undirected fallback.
+    let mut adj: Vec<(u32, u32, usize)> = Vec::with_capacity(2 * h.len());
+    for (k, &[a, b]) in h.iter().enumerate() {
+        adj.push((a, b, k));
+        adj.push((b, a, k));
+    }
+    adj.sort_unstable();
+    let mut used = vec![false; h.len()];
+    let mut loops = Vec::new();
+    for k0 in 0..h.len() {
+        if used[k0] {
+            continue;
+        }
+        used[k0] = true;
+        let [start, mut cur] = h[k0];
+        let mut lp = vec![start];
+        while cur != start {
+            lp.push(cur);
+            // Prefer an unused half-edge leaving `cur` in its own direction.
+            let lo = adj.partition_point(|&(a, _, _)| a < cur);
+            let hi = adj.partition_point(|&(a, _, _)| a <= cur);
+            let cand = adj[lo..hi]
+                .iter()
+                .filter(|&&(_, _, k)| !used[k])
+                .min_by_key(|&&(_, _, k)| (h[k][0] != cur, k));
+            match cand {
+                Some(&(_, b, k)) => {
+                    used[k] = true;
+                    cur = b;
+                }
+                None => break,
+            }
+        }
+        loops.push(lp);
+    }
+    loops
 }
 
 fn find_nonmanifold_vertices(mesh: &TriMesh) -> Vec<u32> {

@@ -178,8 +178,8 @@ impl TriMesh {
 
     /// Total surface area (units²).
     pub fn total_area(&self) -> f64 {
-        // Kahan-free pairwise-ish summation is unnecessary at f64 for meshes of
-        // this size; a plain sum loses < 1e-12 relative on 10^6 triangles.
+        // A plain f64 sum: its relative rounding error, at most ~F·ε, stays
+        // below 1e-9 even for 10^6 triangles.
         self.face_areas().iter().sum()
     }
 
