@@ -96,17 +96,21 @@ mod tests {
     use super::*;
     use cqhb_mesh::TriMesh;
 
-    #[test]
-    fn a_thin_rhombus_gets_its_short_diagonal() {
-        // Rhombus (0,0), (4,0) and (2,±0.5), split along the long diagonal
-        // 0–1: the angles opposite it are close to 180°.
+    /// Rhombus (0,0), (4,0) and (2,±0.5), split along the long diagonal
+    /// 0–1: the angles opposite it are close to 180°.
+    fn thin_rhombus() -> TriMesh {
         let p = vec![
             [0.0, 0.0, 0.0],
             [4.0, 0.0, 0.0],
             [2.0, 0.5, 0.0],
             [2.0, -0.5, 0.0],
         ];
-        let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3]]).unwrap();
+        TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3]]).unwrap()
+    }
+
+    #[test]
+    fn a_thin_rhombus_gets_its_short_diagonal() {
+        let m = thin_rhombus();
         let mut t = IntrinsicTriangulation::from_mesh(&m).unwrap();
         assert_eq!(t.non_delaunay_edges(0.0), 1);
         let flips = t.flip_to_delaunay(&DelaunayParams::default()).unwrap();
@@ -121,13 +125,7 @@ mod tests {
 
     #[test]
     fn the_flip_cap_is_an_error() {
-        let p = vec![
-            [0.0, 0.0, 0.0],
-            [4.0, 0.0, 0.0],
-            [2.0, 0.5, 0.0],
-            [2.0, -0.5, 0.0],
-        ];
-        let m = TriMesh::new(p, vec![[0, 1, 2], [1, 0, 3]]).unwrap();
+        let m = thin_rhombus();
         let mut t = IntrinsicTriangulation::from_mesh(&m).unwrap();
         let params = DelaunayParams {
             max_flips_per_edge: 0,
