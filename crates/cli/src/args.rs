@@ -29,6 +29,13 @@ pub enum Command {
     /// The k smallest eigenpairs of W φ = λ D φ (shift-invert block Lanczos):
     /// writes evals.npy, evecs.npy (n × k, float64, C order) and eigs.json.
     Eigs(EigsArgs),
+    /// Coupled quasi-harmonic bases of two or more meshes from a few
+    /// corresponding points: writes coupled_I.npy, coeffs_I.npy and couple.json.
+    Couple(CoupleArgs),
+    /// The main job on a built-in example: couples two synthetic
+    /// non-isometric shapes with known correspondence and reports how much
+    /// better their bases agree.
+    Demo(DemoArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -232,4 +239,84 @@ pub struct EigsArgs {
     /// Read the input as this format, overriding the extension.
     #[arg(long, value_parser = parse_format)]
     pub format: Option<Format>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum PenaltyArg {
+    /// Eq. 11: off-diagonal terms plus the diagonal pulled to the
+    /// eigenvalues (the coupled basis stays ordered by frequency).
+    Ordered,
+    /// Eq. 9: off-diagonal terms only.
+    Off,
+}
+
+/// Parameters of the coupled bases shared by `couple` and `demo`.
+#[derive(Debug, Args)]
+pub struct CoupleOptions {
+    /// Number k of coupled basis functions per mesh.
+    #[arg(long, default_value_t = 20)]
+    pub k: usize,
+    /// Number k' of Laplace–Beltrami eigenfunctions they are combined from (k' ≥ k).
+    #[arg(long, default_value_t = 40)]
+    pub k_prime: usize,
+    /// Coupling weight μ (dimensionless: eigenvalues are divided by λ_k' and
+    /// the coupling rows normalized; see cqhb-joint's docs).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub mu: f64,
+    /// Off-diagonality penalty.
+    #[arg(long, value_enum, default_value = "ordered")]
+    pub penalty: PenaltyArg,
+    /// Optimizer iteration budget.
+    #[arg(long, default_value_t = 2000)]
+    pub max_iterations: usize,
+    /// Mass matrix: barycentric (the paper's), voronoi or full.
+    #[arg(long, default_value = "barycentric")]
+    pub mass: cqhb_laplacian::MassKind,
+    /// No progress bars on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct CoupleArgs {
+    /// Input meshes (two or more), numbered 0, 1, … in this order.
+    #[arg(required = true, num_args = 2..)]
+    pub meshes: Vec<PathBuf>,
+    /// Correspondences. With two meshes: FILE, lines `i j` (vertex i of mesh
+    /// 0 ↔ vertex j of mesh 1). With more: I:J:FILE once per coupled pair.
+    /// FILE may be `identity` for meshes sharing one connectivity (vertex i ↔
+    /// vertex i; use with --sample).
+    #[arg(long, required = true)]
+    pub corr: Vec<String>,
+    /// Indices in the correspondence files start at 1 (default 0).
+    #[arg(long)]
+    pub one_based: bool,
+    /// Keep only this many correspondences per pair, spread by farthest-point
+    /// sampling on the first mesh of the pair.
+    #[arg(long)]
+    pub sample: Option<usize>,
+    #[command(flatten)]
+    pub options: CoupleOptions,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Read every input as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
+}
+
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "cqhb-demo")]
+    pub out: PathBuf,
+    /// Icosphere level of the two shapes (4: 2,562 vertices each).
+    #[arg(long, default_value_t = cqhb_apps::demo::DEFAULT_LEVEL)]
+    pub level: u32,
+    /// Number of correspondences given to the coupling (farthest-point
+    /// samples of shape 0, mapped by the ground truth).
+    #[arg(long, default_value_t = 20)]
+    pub points: usize,
+    #[command(flatten)]
+    pub options: CoupleOptions,
 }

@@ -11,6 +11,8 @@
 
 mod args;
 mod convert;
+mod couple;
+mod demo;
 mod eigs;
 mod generate;
 mod info;
@@ -45,11 +47,37 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Generate(a) => generate::run(a),
         args::Command::Laplacian(a) => laplacian::run(a),
         args::Command::Eigs(a) => eigs::run(a),
+        args::Command::Couple(a) => couple::run(a),
+        args::Command::Demo(a) => demo::run(a),
     }
+}
+
+/// Whether an eigensolver error is the user's (k > n, bad parameters, a
+/// pencil that is not definite, a shift on an eigenvalue).
+fn is_input_eigen_error(e: &cqhb_lanczos::EigenError) -> bool {
+    use cqhb_lanczos::EigenError as E;
+    matches!(
+        e,
+        E::TooManyEigenpairs { .. }
+            | E::InvalidParameter { .. }
+            | E::InvalidPencil(_)
+            | E::SingularShift { .. }
+    )
+}
+
+/// Whether a joint-diagonalization error is the user's (inconsistent
+/// inputs) rather than a failure of the optimization.
+fn is_input_joint_error(e: &cqhb_joint::JointError) -> bool {
+    use cqhb_joint::JointError as J;
+    !matches!(
+        e,
+        J::NotConverged { .. } | J::SvdFailed { .. } | J::Optimize(_)
+    )
 }
 
 /// Whether an error is the user's (exit 2) rather than ours (exit 1).
 fn is_input_error(e: &anyhow::Error) -> bool {
+    use cqhb_apps::AppsError as A;
     e.chain().any(|c| {
         c.is::<InputError>()
             || c.is::<cqhb_mesh::Error>()
@@ -57,15 +85,15 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.is::<cqhb_mesh::MeshError>()
             || c.is::<cqhb_mesh::synthetic::SyntheticError>()
             || c.is::<cqhb_laplacian::LaplacianError>()
-            || matches!(
-                c.downcast_ref::<cqhb_lanczos::EigenError>(),
-                Some(
-                    cqhb_lanczos::EigenError::TooManyEigenpairs { .. }
-                        | cqhb_lanczos::EigenError::InvalidParameter { .. }
-                        | cqhb_lanczos::EigenError::InvalidPencil(_)
-                        | cqhb_lanczos::EigenError::SingularShift { .. }
-                )
-            )
+            || c.downcast_ref::<cqhb_lanczos::EigenError>()
+                .is_some_and(is_input_eigen_error)
+            || c.downcast_ref::<cqhb_joint::JointError>()
+                .is_some_and(is_input_joint_error)
+            || c.downcast_ref::<A>().is_some_and(|a| match a {
+                A::Eigen { source, .. } => is_input_eigen_error(source),
+                A::Joint(j) => is_input_joint_error(j),
+                _ => true,
+            })
     })
 }
 

@@ -1,0 +1,32 @@
+//! Applications of coupled quasi-harmonic bases (Kovnatsky et al. 2013, §4),
+//! and the pipeline they share:
+//!
+//! mesh → $(W, D)$ ([`cqhb_laplacian`]) → eigenbasis $(\bar\Lambda, \bar\Phi)$
+//! ([`cqhb_lanczos`]) → coupled basis $\hat\Phi = \bar\Phi A$ ([`cqhb_joint`]).
+//!
+//! - [`basis`]: [`SpectralBasis`], one shape's $W$, $D$ and eigenpairs.
+//! - [`couple`]: [`couple_bases`], coupled bases of several shapes from
+//!   point correspondences.
+//! - [`fmap`]: functional maps (`fmap_12` from a `p2p_21`) and their
+//!   diagonality.
+//! - [`sample`]: farthest-point sampling.
+//! - [`demo`]: the built-in synthetic pair of `cqhb demo`.
+//!
+//! Conventions: vertex indices are 0-based; `p2p_21[i]` is the vertex of
+//! shape 1 matched to vertex `i` of shape 2 and `fmap_12` maps functions on
+//! shape 1 to functions on shape 2 (pyFM's vocabulary). $W$ is positive
+//! semi-definite (libigl's `cotmatrix` is $-W$); bases are $D$-orthonormal.
+//! Library code does no printing; randomness is seeded.
+
+#![deny(missing_docs)]
+
+pub mod basis;
+pub mod couple;
+pub mod demo;
+mod error;
+pub mod fmap;
+pub mod sample;
+
+pub use basis::{BasisParams, BasisTimings, SpectralBasis};
+pub use couple::{Correspondence, CoupledBases, couple_bases};
+pub use error::AppsError;

@@ -1,0 +1,158 @@
+//! `cqhb demo`: the main job on the built-in example pair
+//! ([`cqhb_apps::demo`]): an ellipsoid and a bumpy sphere with shuffled
+//! vertices, coupled from a few farthest-point correspondences.
+//!
+//! Writes into `--out` (default `./cqhb-demo`): the two shapes
+//! (`shape_I.off`), the correspondences given (`corr.txt`, 0-based
+//! `i j`), the ground truth (`p2p_10.txt`: line i holds the vertex of
+//! shape 0 matched to vertex i of shape 1), the outputs of `cqhb couple`
+//! (`coupled_I.npy`, `coeffs_I.npy`, `evals_I.npy`, `couple.json`), the
+//! first coupled basis functions as coloured meshes for any glTF viewer
+//! (`coupled_I_fJ.glb`, diverging colormap, red positive, blue negative) and
+//! `demo.json` with the functional-map diagonality.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use cqhb_apps::demo::demo_pair;
+use cqhb_apps::fmap::{fmap_from_p2p, off_diagonal_ratio};
+use cqhb_apps::{Correspondence, SpectralBasis, couple_bases};
+use cqhb_mesh::colormap::{Colormap, map_scalars};
+use cqhb_mesh::corr::IndexBase;
+use cqhb_mesh::{TriMesh, WriteOptions, write_path};
+use faer::MatRef;
+use serde_json::json;
+
+use crate::args::DemoArgs;
+use crate::couple::{
+    compute_bases, couplings_json, meshes_json, not_converged, parameters_json, validate_options,
+    write_outputs,
+};
+
+/// How many coupled basis functions are written as coloured meshes.
+const PICTURED_FUNCTIONS: usize = 4;
+
+pub fn run(args: DemoArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let pair = demo_pair(args.level)?;
+    let names = vec![
+        "shape_0 (ellipsoid 1 × 0.8 × 0.6)".to_string(),
+        "shape_1 (bumpy sphere, shuffled vertices)".to_string(),
+    ];
+    let refs: Vec<(String, &TriMesh)> = names.iter().cloned().zip(pair.meshes.iter()).collect();
+    let opts = validate_options(&args.options, &refs)?;
+    if args.points == 0 {
+        return Err(crate::input_error!("--points must be at least 1"));
+    }
+    let corr = Correspondence {
+        source: 0,
+        target: 1,
+        pairs: pair.correspondences(args.points),
+    };
+    let dir = &args.out;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    for (i, mesh) in pair.meshes.iter().enumerate() {
+        write_path(
+            mesh,
+            dir.join(format!("shape_{i}.off")),
+            None,
+            &WriteOptions::default(),
+        )?;
+    }
+    cqhb_mesh::corr::write_pairs(dir.join("corr.txt"), &corr.pairs, IndexBase::Zero)?;
+    let gt: Vec<u32> = pair.p2p_10.iter().map(|&v| v as u32).collect();
+    cqhb_mesh::corr::write_index_list(dir.join("p2p_10.txt"), &gt, IndexBase::Zero)?;
+
+    let t_eigs = Instant::now();
+    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let eigensolve = t_eigs.elapsed().as_secs_f64();
+    let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
+    let coupled = couple_bases(&basis_refs, std::slice::from_ref(&corr), &opts.couple, true)?;
+
+    // The functional map of the known correspondence, fmap_01 = Φ₁ᵀ D₁ Π₁₀ Φ₀,
+    // in the first k eigenfunctions and in the k coupled functions.
+    let k = opts.couple.k;
+    let fmap = |phi0: MatRef<'_, f64>, phi1: MatRef<'_, f64>| {
+        fmap_from_p2p(phi0, phi1, &bases[1].laplacian.mass, &pair.p2p_10)
+    };
+    let c_eig = fmap(
+        bases[0].vectors().subcols(0, k),
+        bases[1].vectors().subcols(0, k),
+    )?;
+    let c_coupled = fmap(coupled.bases[0].as_ref(), coupled.bases[1].as_ref())?;
+    let (r_eig, r_coupled) = (
+        off_diagonal_ratio(c_eig.as_ref()),
+        off_diagonal_ratio(c_coupled.as_ref()),
+    );
+
+    for (i, (mesh, phi)) in pair.meshes.iter().zip(&coupled.bases).enumerate() {
+        for j in 1..=PICTURED_FUNCTIONS.min(k.saturating_sub(1)) {
+            let values: Vec<f64> = (0..phi.nrows()).map(|v| phi[(v, j)]).collect();
+            let options = WriteOptions {
+                vertex_colors: Some(map_scalars(&values, Colormap::Coolwarm, None)),
+                ..WriteOptions::default()
+            };
+            write_path(
+                mesh,
+                dir.join(format!("coupled_{i}_f{j}.glb")),
+                None,
+                &options,
+            )?;
+        }
+    }
+
+    let corrs = [(corr, "corr.txt".to_string())];
+    let report = json!({
+        "parameters": parameters_json(&opts),
+        "meshes": meshes_json(&names, &bases, &coupled),
+        "couplings": couplings_json(&corrs, &coupled),
+        "timings_s": {
+            "eigensolve": eigensolve,
+            "optimize": coupled.optimize_seconds,
+            "total": t0.elapsed().as_secs_f64(),
+        },
+    });
+    write_outputs(dir, &bases, &coupled, report)?;
+    let demo = json!({
+        "level": args.level,
+        "vertices": [pair.meshes[0].n_vertices(), pair.meshes[1].n_vertices()],
+        "points": args.points,
+        "k": k,
+        "fmap_01_off_diag_ratio": {
+            "eigenbases": r_eig,
+            "coupled": r_coupled,
+        },
+        "converged": coupled.converged,
+        "seconds": t0.elapsed().as_secs_f64(),
+    });
+    let mut bytes = serde_json::to_vec_pretty(&demo)?;
+    bytes.push(b'\n');
+    cqhb_mesh::io::write_atomic(&dir.join("demo.json"), &bytes)?;
+
+    println!(
+        "cqhb demo: an ellipsoid and a bumpy sphere ({} vertices each), {} correspondences, k = {k}, k' = {}",
+        pair.meshes[0].n_vertices(),
+        args.points,
+        opts.basis.eigs.k
+    );
+    println!(
+        "  off/diag ratio of Φ̂ᵀWΦ̂ (0 = eigenbasis):  shape 0 {:.4}, shape 1 {:.4}",
+        coupled.info.off_diagonal_ratio[0], coupled.info.off_diagonal_ratio[1]
+    );
+    println!(
+        "  functional map of the true correspondence, off/diag ratio: eigenbases {r_eig:.3}, coupled bases {r_coupled:.3} ({:.1}× more diagonal)",
+        r_eig / r_coupled
+    );
+    println!(
+        "  coupling residual {:.3} → {:.3}; eigensolves {eigensolve:.2} s, optimization {:.2} s ({} iterations)",
+        coupled.info.initial_coupling_residual[0],
+        coupled.info.coupling_residual[0],
+        coupled.optimize_seconds,
+        coupled.info.optimizer.iterations
+    );
+    println!("  outputs in {}", dir.display());
+    if !coupled.converged {
+        return Err(not_converged(dir, &coupled));
+    }
+    Ok(())
+}

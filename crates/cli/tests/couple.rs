@@ -1,0 +1,280 @@
+//! End-to-end tests of `cqhb couple` and `cqhb demo`: outputs, their
+//! invariants (AᵀA = I, Φ̂ᵀDΦ̂ = I), the paper's diagnostics, errors.
+
+#![allow(clippy::unwrap_used)] // Tests unwrap: a failure is the assertion.
+
+mod common;
+
+use std::path::Path;
+
+use common::{cqhb, read_npy, s, tmp_dir};
+use cqhb_testdata::data_or_skip;
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+/// Largest |XᵀMX − I| for a row-major n × k matrix X and a diagonal M (`None`: I).
+fn orthonormality_error(shape: &[usize], x: &[f64], mass: Option<&[f64]>) -> f64 {
+    let (n, k) = (shape[0], shape[1]);
+    let mut worst: f64 = 0.0;
+    for a in 0..k {
+        for b in 0..k {
+            let g: f64 = (0..n)
+                .map(|i| x[i * k + a] * x[i * k + b] * mass.map_or(1.0, |m| m[i]))
+                .sum();
+            worst = worst.max((g - if a == b { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    worst
+}
+
+fn mass_of(mesh: &Path) -> Vec<f64> {
+    let m = cqhb_mesh::read_path(mesh, None).unwrap();
+    let (lap, _) = cqhb_laplacian::assemble(&m, &cqhb_laplacian::Params::default()).unwrap();
+    lap.mass.diagonal().unwrap().to_vec()
+}
+
+#[test]
+fn demo_couples_the_builtin_pair_and_diagonalizes_the_true_functional_map() {
+    let d = tmp_dir("demo");
+    let out = d.join("out");
+    let r = cqhb(&["demo", "--level", "3", "--out", s(&out), "--quiet"]);
+    assert_eq!(r.code, 0, "{}\n{}", r.stdout, r.stderr);
+    assert!(r.stdout.contains("more diagonal"), "{}", r.stdout);
+    let demo = json(&out.join("demo.json"));
+    let ratio = &demo["fmap_01_off_diag_ratio"];
+    let (eig, coupled) = (
+        ratio["eigenbases"].as_f64().unwrap(),
+        ratio["coupled"].as_f64().unwrap(),
+    );
+    // The separate eigenbases disagree (rotated, reordered eigenspaces): the
+    // map of the true correspondence is far from diagonal in them.
+    assert!(eig > 1.0, "eigenbases {eig}");
+    assert!(coupled < 0.3 * eig, "coupled {coupled} vs eigenbases {eig}");
+    assert_eq!(demo["converged"], true);
+    let report = json(&out.join("couple.json"));
+    assert_eq!(report["parameters"]["k"], 20);
+    assert_eq!(report["parameters"]["k_prime"], 40);
+    for i in 0..2 {
+        let mesh = &report["meshes"][i];
+        assert_eq!(mesh["vertices"], 642);
+        assert!(mesh["off_diag_ratio"]["coupled"].as_f64().unwrap() < 0.1);
+        let (shape, phi) = read_npy(&out.join(format!("coupled_{i}.npy")));
+        assert_eq!(shape, [642, 20]);
+        let mass = mass_of(&out.join(format!("shape_{i}.off")));
+        let e = orthonormality_error(&shape, &phi, Some(&mass));
+        assert!(e < 1e-9, "Φ̂ᵀDΦ̂ − I = {e}");
+        let (shape, a) = read_npy(&out.join(format!("coeffs_{i}.npy")));
+        assert_eq!(shape, [40, 20]);
+        assert!(orthonormality_error(&shape, &a, None) < 1e-10);
+        assert_eq!(read_npy(&out.join(format!("evals_{i}.npy"))).0, [40]);
+        assert!(out.join(format!("coupled_{i}_f1.glb")).is_file());
+    }
+    let c = &report["couplings"][0];
+    assert_eq!(c["points"], 20);
+    let res = &c["coupling_residual"];
+    assert!(res["after"].as_f64().unwrap() < 0.5 * res["before"].as_f64().unwrap());
+    for key in ["eigensolve", "optimize", "total"] {
+        assert!(report["timings_s"][key].as_f64().unwrap() > 0.0, "{key}");
+    }
+    // The correspondences given and the ground truth are there to check.
+    let corr = std::fs::read_to_string(out.join("corr.txt")).unwrap();
+    assert_eq!(corr.lines().filter(|l| !l.starts_with('#')).count(), 20);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Three shapes of one connectivity (icosphere, ellipsoid, bumpy sphere)
+/// coupled along a path 0–1–2 with `identity` correspondences.
+#[test]
+fn couple_three_meshes_over_a_graph() {
+    let d = tmp_dir("couple3");
+    let shapes: [(&[&str], &str); 3] = [
+        (&["icosphere", "--level", "3"], "ico.off"),
+        (&["ellipsoid", "--level", "3"], "ell.obj"),
+        (&["bumpy", "--level", "3"], "bumpy.ply"),
+    ];
+    let mut paths = Vec::new();
+    for (args, file) in shapes {
+        let p = d.join(file);
+        let mut a = vec!["generate"];
+        a.extend_from_slice(args);
+        a.push(s(&p));
+        assert_eq!(cqhb(&a).code, 0);
+        paths.push(p);
+    }
+    let out = d.join("out");
+    let r = cqhb(&[
+        "couple",
+        s(&paths[0]),
+        s(&paths[1]),
+        s(&paths[2]),
+        "--corr",
+        "0:1:identity",
+        "--corr",
+        "1:2:identity",
+        "--sample",
+        "25",
+        "--k",
+        "10",
+        "--k-prime",
+        "25",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let report = json(&out.join("couple.json"));
+    assert_eq!(report["meshes"].as_array().unwrap().len(), 3);
+    let couplings = report["couplings"].as_array().unwrap();
+    assert_eq!(couplings.len(), 2);
+    // The start (eq. 17 with rotations inside the sphere's exactly repeated
+    // eigenspaces) already aligns these bases well; coupling still improves it.
+    for c in couplings {
+        assert_eq!(c["points"], 25);
+        let res = &c["coupling_residual"];
+        assert!(res["after"].as_f64().unwrap() < res["before"].as_f64().unwrap());
+    }
+    for i in 0..3 {
+        let ratio = report["meshes"][i]["off_diag_ratio"]["coupled"]
+            .as_f64()
+            .unwrap();
+        assert!(ratio < 0.1, "mesh {i}: {ratio}");
+        assert_eq!(read_npy(&out.join(format!("coupled_{i}.npy"))).0, [642, 10]);
+        assert_eq!(read_npy(&out.join(format!("coeffs_{i}.npy"))).0, [25, 10]);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn couple_rejects_bad_input_with_exit_2() {
+    let d = tmp_dir("couple-errors");
+    let (a, b, c) = (d.join("a.off"), d.join("b.off"), d.join("c.off"));
+    for (p, level) in [(&a, "2"), (&b, "2"), (&c, "1")] {
+        assert_eq!(
+            cqhb(&["generate", "icosphere", "--level", level, s(p)]).code,
+            0
+        );
+    }
+    let corr = d.join("corr.txt");
+    std::fs::write(&corr, "0 0\n5 7\n161 300\n").unwrap();
+    let out = d.join("out");
+    let o = s(&out);
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        // vertex 300 of b (162 vertices), line 3
+        (
+            vec!["couple", s(&a), s(&b), "--corr", s(&corr), "--out", o],
+            "corr.txt:3",
+        ),
+        (
+            vec![
+                "couple",
+                s(&a),
+                s(&b),
+                "--corr",
+                "identity",
+                "--k",
+                "30",
+                "--k-prime",
+                "20",
+                "--out",
+                o,
+            ],
+            "--k-prime 20 is below --k 30",
+        ),
+        (
+            vec![
+                "couple",
+                s(&a),
+                s(&b),
+                s(&c),
+                "--corr",
+                "identity",
+                "--out",
+                o,
+            ],
+            "I:J:FILE",
+        ),
+        (
+            vec!["couple", s(&a), s(&b), "--corr", "0:0:identity", "--out", o],
+            "two different mesh indices",
+        ),
+        (
+            vec!["couple", s(&a), s(&c), "--corr", "identity", "--out", o],
+            "identity needs one vertex count",
+        ),
+        (
+            vec![
+                "couple",
+                s(&a),
+                s(&c),
+                "--corr",
+                "identity",
+                "--k-prime",
+                "50",
+                "--k",
+                "5",
+                "--out",
+                o,
+            ],
+            "fewer than --k-prime 50",
+        ),
+        (
+            vec![
+                "couple",
+                s(&a),
+                s(&b),
+                "--corr",
+                "identity",
+                "--mu",
+                "-1",
+                "--out",
+                o,
+            ],
+            "--mu",
+        ),
+    ];
+    for (args, needle) in cases {
+        let r = cqhb(&args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(r.stderr.contains(needle), "{args:?}: {}", r.stderr);
+        assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
+    }
+    assert!(!out.exists(), "nothing is written on bad input");
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// The paper's Fig. 1 pair: cat and lion coupled by the 55 markers.
+#[test]
+fn couple_cat_and_lion_with_the_markers() {
+    let data = data_or_skip!();
+    let dir = data.join("cat-lion");
+    let d = tmp_dir("couple-cat-lion");
+    let r = cqhb(&[
+        "couple",
+        s(&dir.join("cat-reference.obj")),
+        s(&dir.join("lion-reference.obj")),
+        "--corr",
+        s(&dir.join("markers-55.txt")),
+        "--out",
+        s(&d),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let report = json(&d.join("couple.json"));
+    let res = &report["couplings"][0]["coupling_residual"];
+    let (before, after) = (
+        res["before"].as_f64().unwrap(),
+        res["after"].as_f64().unwrap(),
+    );
+    println!("cat–lion, 55 markers: coupling residual {before:.3} → {after:.3}");
+    assert!(after < 0.5 * before);
+    for (i, n) in [(0, 7207), (1, 5000)] {
+        let mesh = &report["meshes"][i];
+        assert_eq!(mesh["vertices"], n);
+        let ratio = mesh["off_diag_ratio"]["coupled"].as_f64().unwrap();
+        println!("mesh {i}: off/diag ratio {ratio:.4}");
+        assert!(ratio < 0.1, "mesh {i}: {ratio}");
+        assert_eq!(read_npy(&d.join(format!("coupled_{i}.npy"))).0, [n, 20]);
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
