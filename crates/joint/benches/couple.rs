@@ -9,74 +9,15 @@
 
 use std::hint::black_box;
 
+mod problems;
+use problems::{K, KP, gaussian, near_isometric_problem, random_problem};
+
 use cqhb_joint::manifold::{Retraction, Stiefel};
 use cqhb_joint::optimize::Method;
 use cqhb_joint::{Cost, CoupleParams, CoupledProblem, Coupling, ShapeSpectrum, couple};
 use cqhb_mesh::synthetic::Rng;
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-
-const K: usize = 20;
-const KP: usize = 40;
-const L: usize = 40;
-
-fn gaussian(rng: &mut Rng, r: usize, c: usize) -> Mat<f64> {
-    Mat::from_fn(r, c, |_, _| rng.normal())
-}
-
-fn evals(rng: &mut Rng) -> Vec<f64> {
-    let mut v: Vec<f64> = (0..KP)
-        .map(|i| {
-            if i == 0 {
-                0.0
-            } else {
-                i as f64 * (1.0 + 0.5 * rng.uniform())
-            }
-        })
-        .collect();
-    v.sort_by(f64::total_cmp);
-    v
-}
-
-fn random_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
-    let mut rng = Rng::new(seed);
-    let shapes = vec![
-        ShapeSpectrum::new(evals(&mut rng)),
-        ShapeSpectrum::new(evals(&mut rng)),
-    ];
-    let c = Coupling::new(0, 1, gaussian(&mut rng, L, KP), gaussian(&mut rng, L, KP));
-    (shapes, vec![c])
-}
-
-fn near_isometric_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
-    let mut rng = Rng::new(seed);
-    // Eigenvalues with multiplicities 1, 3, 5, 7, … (sphere-like), slightly split.
-    let mut ev = Vec::new();
-    let mut blocks = Vec::new();
-    let mut l = 0;
-    while ev.len() < KP {
-        let m = (2 * l + 1).min(KP - ev.len());
-        blocks.push(m);
-        for _ in 0..m {
-            ev.push((l * (l + 1)) as f64 * (1.0 + 1e-4 * rng.uniform()));
-        }
-        l += 1;
-    }
-    ev.sort_by(f64::total_cmp);
-    let rows0 = gaussian(&mut rng, L, KP);
-    let mut r = Mat::<f64>::zeros(KP, KP);
-    let mut lo = 0;
-    for &b in &blocks {
-        let q = gaussian(&mut rng, b, b).qr().compute_thin_Q();
-        r.as_mut().submatrix_mut(lo, lo, b, b).copy_from(q.as_ref());
-        lo += b;
-    }
-    let noise = gaussian(&mut rng, L, KP);
-    let rotated = &rows0 * &r;
-    let rows1 = Mat::from_fn(L, KP, |i, j| rotated[(i, j)] + 0.05 * noise[(i, j)]);
-    let shapes = vec![ShapeSpectrum::new(ev.clone()), ShapeSpectrum::new(ev)];
-    (shapes, vec![Coupling::new(0, 1, rows0, rows1)])
-}
 
 fn solve(shapes: &[ShapeSpectrum], couplings: &[Coupling], params: &CoupleParams) -> f64 {
     match couple(shapes, couplings, params) {
@@ -134,6 +75,10 @@ fn bench_parts(c: &mut Criterion) {
     let mut g: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
     c.bench_function("cost/value_and_gradient", |b| {
         b.iter(|| problem.value_and_gradient(black_box(&x), &mut g))
+    });
+    let mut h: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
+    c.bench_function("cost/hessian_vector", |b| {
+        b.iter(|| problem.hessian_vector(black_box(&x), &g, &mut h))
     });
     c.bench_function("cost/precondition", |b| {
         b.iter(|| {

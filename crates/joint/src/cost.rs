@@ -27,6 +27,19 @@ pub trait Cost {
         let _ = (x, xi);
         false
     }
+
+    /// Writes the **Euclidean** Hessian-vector product
+    /// $\nabla^2 f(X)[\xi]$ (the directional derivative of the Euclidean
+    /// gradient along `xi`) into `out` (overwritten, the shapes of `x`) and
+    /// returns `true`; the default has none and returns `false` without
+    /// touching `out`. The trust-region method
+    /// ([`Method::TrustRegion`](crate::optimize::Method::TrustRegion)) forms
+    /// the Riemannian Hessian from it; without it, it falls back to a
+    /// forward difference of the Euclidean gradient.
+    fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
+        let _ = (x, xi, out);
+        false
+    }
 }
 
 impl<C: Cost + ?Sized> Cost for &C {
@@ -40,5 +53,9 @@ impl<C: Cost + ?Sized> Cost for &C {
 
     fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
         (**self).precondition(x, xi)
+    }
+
+    fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
+        (**self).hessian_vector(x, xi, out)
     }
 }

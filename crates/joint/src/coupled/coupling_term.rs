@@ -76,3 +76,48 @@ pub(crate) fn coupling(
     }
     value
 }
+
+/// The Hessian-vector product of the coupling term along $(Z_s, Z_t)$,
+/// times `weight`, **added** to $(H_s, H_t)$. The term is quadratic, so it
+/// does not depend on the point: with $\dot E = R_s Z_s - R_t Z_t$,
+/// $H_s \mathrel{+}= 2 R_s^\top\dot E V^2$, $H_t \mathrel{+}= -2 R_t^\top\dot E V^2$.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn coupling_hessian(
+    rows_s: MatRef<'_, f64>,
+    z_s: MatRef<'_, f64>,
+    rows_t: MatRef<'_, f64>,
+    z_t: MatRef<'_, f64>,
+    v2: Option<&[f64]>,
+    weight: f64,
+    hs: &mut Mat<f64>,
+    ht: &mut Mat<f64>,
+) {
+    if weight == 0.0 {
+        return;
+    }
+    let mut e = residual(rows_s, z_s, rows_t, z_t);
+    if let Some(v) = v2 {
+        for j in 0..e.ncols() {
+            for i in 0..e.nrows() {
+                e[(i, j)] *= v[j];
+            }
+        }
+    }
+    let (acc, par) = (faer::Accum::Add, faer::Par::Seq);
+    faer::linalg::matmul::matmul(
+        hs.as_mut(),
+        acc,
+        rows_s.transpose(),
+        e.as_ref(),
+        2.0 * weight,
+        par,
+    );
+    faer::linalg::matmul::matmul(
+        ht.as_mut(),
+        acc,
+        rows_t.transpose(),
+        e.as_ref(),
+        -2.0 * weight,
+        par,
+    );
+}

@@ -68,3 +68,60 @@ pub(crate) fn penalty(
     }
     value
 }
+
+/// The Hessian-vector product of the penalty at `a` along `z`, times
+/// `weight`, **added** to `out`: with $R = M - T$ (the residual of the
+/// value) and $\dot M = Z^\top\Lambda A + A^\top\Lambda Z$,
+/// $\nabla^2 p(A)[Z] = 4\Lambda Z R + 4\Lambda A \dot R$, $\dot R = \dot M$
+/// for eq. 11 and $\dot M - \operatorname{Diag}(\dot M)$ for eq. 9.
+pub(crate) fn penalty_hessian(
+    penalty: Penalty,
+    evals: &[f64],
+    a: MatRef<'_, f64>,
+    z: MatRef<'_, f64>,
+    weight: f64,
+    out: &mut Mat<f64>,
+) {
+    let la = diag_mul(evals, a);
+    let lz = diag_mul(evals, z);
+    let mut r = tmul(a, la.as_ref());
+    let mut dm = tmul(z, la.as_ref());
+    let k = a.ncols();
+    for j in 0..k {
+        for i in 0..j {
+            let m = 0.5 * (r[(i, j)] + r[(j, i)]);
+            r[(i, j)] = m;
+            r[(j, i)] = m;
+            let d = dm[(i, j)] + dm[(j, i)];
+            dm[(i, j)] = d;
+            dm[(j, i)] = d;
+        }
+    }
+    for i in 0..k {
+        r[(i, i)] = match penalty {
+            Penalty::Off => 0.0,
+            Penalty::Ordered => r[(i, i)] - evals[i],
+        };
+        dm[(i, i)] = match penalty {
+            Penalty::Off => 0.0,
+            Penalty::Ordered => 2.0 * dm[(i, i)],
+        };
+    }
+    let (acc, par) = (faer::Accum::Add, faer::Par::Seq);
+    faer::linalg::matmul::matmul(
+        out.as_mut(),
+        acc,
+        lz.as_ref(),
+        r.as_ref(),
+        4.0 * weight,
+        par,
+    );
+    faer::linalg::matmul::matmul(
+        out.as_mut(),
+        acc,
+        la.as_ref(),
+        dm.as_ref(),
+        4.0 * weight,
+        par,
+    );
+}

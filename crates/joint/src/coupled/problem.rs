@@ -2,9 +2,9 @@
 
 use faer::Mat;
 
-use super::coupling_term::coupling;
+use super::coupling_term::{coupling, coupling_hessian};
 use super::input::{Coupling, ShapeSpectrum, validate};
-use super::penalty::{Penalty, penalty};
+use super::penalty::{Penalty, penalty, penalty_hessian};
 use crate::Cost;
 use crate::error::JointError;
 use crate::manifold::{Stiefel, StiefelProduct};
@@ -294,6 +294,30 @@ impl Cost for CoupledProblem {
                 );
         }
         value
+    }
+
+    fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
+        assert_eq!(x.len(), self.evals.len());
+        assert_eq!(xi.len(), self.evals.len());
+        assert_eq!(out.len(), self.evals.len());
+        for (((ev, a), z), h) in self.evals.iter().zip(x).zip(xi).zip(out.iter_mut()) {
+            h.as_mut().fill(0.0);
+            penalty_hessian(self.penalty, ev, a.as_ref(), z.as_ref(), 1.0, h);
+        }
+        for e in &self.edges {
+            let (hs, ht) = two_mut(out, e.source, e.target);
+            coupling_hessian(
+                e.rows_source.as_ref(),
+                xi[e.source].as_ref(),
+                e.rows_target.as_ref(),
+                xi[e.target].as_ref(),
+                e.v2.as_deref(),
+                self.mu,
+                hs,
+                ht,
+            );
+        }
+        true
     }
 
     fn precondition(&self, _x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {

@@ -13,4 +13,5 @@ mod product;
 mod stiefel;
 
 pub use product::StiefelProduct;
+pub(crate) use stiefel::sym_tmul;
 pub use stiefel::{ManifoldError, Retraction, Stiefel};

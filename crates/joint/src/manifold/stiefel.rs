@@ -159,6 +159,19 @@ impl Stiefel {
         out
     }
 
+    /// [`Stiefel::project`] in place: $G \leftarrow G - A\,\operatorname{sym}(A^\top G)$.
+    pub(crate) fn project_in_place(&self, a: MatRef<'_, f64>, g: &mut Mat<f64>) {
+        let sym = sym_tmul(a, g.as_ref());
+        faer::linalg::matmul::matmul(
+            g.as_mut(),
+            faer::Accum::Add,
+            a,
+            sym.as_ref(),
+            -1.0,
+            faer::Par::Seq,
+        );
+    }
+
     /// The Riemannian metric $\langle\xi,\eta\rangle = \operatorname{tr}(\xi^\top\eta)$.
     pub fn inner(&self, xi: MatRef<'_, f64>, eta: MatRef<'_, f64>) -> f64 {
         inner(xi, eta)
@@ -193,7 +206,7 @@ impl Stiefel {
             return Err(ManifoldError::NonFinite);
         }
         let out = match retraction {
-            Retraction::Qr => qr_positive(y.as_ref()),
+            Retraction::Qr => cholesky_qr2(y.as_ref()).unwrap_or_else(|| qr_positive(y.as_ref())),
             Retraction::Polar => polar(y.as_ref())?,
         };
         if !crate::linalg::all_finite(out.as_ref()) {
@@ -201,6 +214,91 @@ impl Stiefel {
         }
         Ok(out)
     }
+}
+
+/// $\operatorname{sym}(A^\top G) = (A^\top G + G^\top A)/2$.
+pub(crate) fn sym_tmul(a: MatRef<'_, f64>, g: MatRef<'_, f64>) -> Mat<f64> {
+    let mut m = tmul(a, g);
+    let p = m.nrows();
+    for j in 0..p {
+        for i in 0..j {
+            let s = 0.5 * (m[(i, j)] + m[(j, i)]);
+            m[(i, j)] = s;
+            m[(j, i)] = s;
+        }
+    }
+    m
+}
+
+/// Ratio of the smallest to the largest Cholesky pivot below which
+/// [`cholesky_qr2`] gives up ($\kappa(Y) > 10^6$; CholQR2 is accurate to
+/// rounding for $\kappa(Y) \lesssim \epsilon^{-1/2} \approx 10^8$).
+const CHOLQR_MIN_PIVOT_RATIO: f64 = 1e-6;
+
+/// $\mathrm{qf}(Y)$ by Cholesky QR applied twice (CholQR2): $Y^\top Y =
+/// LL^\top$, $Q_1 = YL^{-\top}$, then once more on $Q_1$. The product of
+/// the two upper-triangular factors has a positive diagonal, so this is the
+/// same $Q$ as [`qr_positive`] in exact arithmetic, and orthonormal to
+/// rounding for well-conditioned $Y$ — always the case for a retraction,
+/// where $Y = A + \xi$ with $\xi$ tangent has $Y^\top Y = I + \xi^\top\xi$,
+/// all singular values $\ge 1$. About ten times faster than faer's
+/// Householder QR at $40\times 20$ (4 µs against 40 µs, `benches/couple.rs`,
+/// `retraction/qr`). `None` when $Y$ is too ill-conditioned (the caller
+/// falls back to Householder QR).
+pub(crate) fn cholesky_qr2(y: MatRef<'_, f64>) -> Option<Mat<f64>> {
+    let (n, p) = (y.nrows(), y.ncols());
+    // Column-major copy: column j is q[j * n..(j + 1) * n].
+    let mut q: Vec<f64> = Vec::with_capacity(n * p);
+    for j in 0..p {
+        q.extend((0..n).map(|i| y[(i, j)]));
+    }
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut l = vec![0.0; p * p]; // row-major lower factor
+    for _ in 0..2 {
+        // Gram matrix (lower triangle) into `l`, by a vectorized product.
+        let g = {
+            let qm = MatRef::from_column_major_slice(&q, n, p);
+            tmul(qm, qm)
+        };
+        for j in 0..p {
+            for i in j..p {
+                l[i * p + j] = g[(i, j)];
+            }
+        }
+        let mut max_pivot = 0.0_f64;
+        for j in 0..p {
+            let d = l[j * p + j] - dot(&l[j * p..j * p + j], &l[j * p..j * p + j]);
+            if !(d > 0.0 && d.is_finite()) {
+                return None;
+            }
+            let d = d.sqrt();
+            max_pivot = max_pivot.max(d);
+            if d < CHOLQR_MIN_PIVOT_RATIO * max_pivot {
+                return None;
+            }
+            l[j * p + j] = d;
+            for i in j + 1..p {
+                let v = l[i * p + j] - dot(&l[i * p..i * p + j], &l[j * p..j * p + j]);
+                l[i * p + j] = v / d;
+            }
+        }
+        // Q Lᵀ = Y, column by column: q_j = (y_j − Σ_{i<j} L_ji q_i) / L_jj.
+        for j in 0..p {
+            let (done, rest) = q.split_at_mut(j * n);
+            let qj = &mut rest[..n];
+            for i in 0..j {
+                let c = l[j * p + i];
+                for (x, y) in qj.iter_mut().zip(&done[i * n..(i + 1) * n]) {
+                    *x -= c * y;
+                }
+            }
+            let inv = 1.0 / l[j * p + j];
+            for x in qj.iter_mut() {
+                *x *= inv;
+            }
+        }
+    }
+    Some(Mat::from_fn(n, p, |i, j| q[j * n + i]))
 }
 
 /// $\mathrm{qf}(Y)$: the thin Q factor of $Y = QR$ with $r_{ii} \ge 0$.

@@ -46,6 +46,11 @@ pub struct Info {
     pub gradient_tolerance: f64,
     /// How often L-BFGS fell back to steepest descent.
     pub steepest_descent_fallbacks: usize,
+    /// Hessian-vector products (inner iterations of the trust-region
+    /// method; 0 for the line-search methods).
+    pub hessian_products: usize,
+    /// Trust-region steps that were rejected (the radius shrank instead).
+    pub rejected_steps: usize,
     /// Largest $\lVert A_s^\top A_s - I\rVert_F$ of the returned point.
     pub feasibility_error: f64,
     /// Wall-clock time.

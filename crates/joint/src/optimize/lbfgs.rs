@@ -44,12 +44,16 @@ pub fn minimize<C: Cost + ?Sized>(
 ) -> Result<(Vec<Mat<f64>>, Info), OptimizeError> {
     let start = Instant::now();
     params.validate().map_err(OptimizeError::InvalidParams)?;
+
     manifold.check_point(&x0)?;
     for (factor, (m, a)) in manifold.factors().iter().zip(&x0).enumerate() {
         let error = m.feasibility_error(a.as_ref());
         if error.is_nan() || error > params.feasibility_tolerance {
             return Err(OptimizeError::InfeasibleStart { factor, error });
         }
+    }
+    if params.method == Method::TrustRegion {
+        return super::trust_region::minimize(cost, manifold, x0, params, start);
     }
 
     let mut x = x0;
@@ -73,6 +77,8 @@ pub fn minimize<C: Cost + ?Sized>(
         final_gradient_norm: gnorm,
         gradient_tolerance: tolerance,
         steepest_descent_fallbacks: 0,
+        hessian_products: 0,
+        rejected_steps: 0,
         feasibility_error: 0.0,
         elapsed: start.elapsed(),
         stop_reason: StopReason::MaxIterations,

@@ -46,8 +46,9 @@ mod info;
 mod lbfgs;
 mod line_search;
 mod params;
+mod trust_region;
 
 pub use error::OptimizeError;
 pub use info::{Info, StopReason};
 pub use lbfgs::minimize;
-pub use params::{LineSearchParams, Method, Params};
+pub use params::{LineSearchParams, Method, Params, TrustRegionParams};

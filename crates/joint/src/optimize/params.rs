@@ -10,6 +10,55 @@ pub enum Method {
     Lbfgs,
     /// Riemannian steepest descent with Armijo backtracking.
     GradientDescent,
+    /// Riemannian trust-region method with a truncated (Steihaug–Toint)
+    /// conjugate-gradient inner solver on the exact Riemannian Hessian
+    /// ([`Cost::hessian_vector`](crate::Cost::hessian_vector)), preconditioned
+    /// by the cost's preconditioner; see [`TrustRegionParams`].
+    TrustRegion,
+}
+
+/// Parameters of [`Method::TrustRegion`].
+///
+/// The inner solver stops at the trust-region boundary, at negative
+/// curvature, after [`TrustRegionParams::max_inner`] Hessian products, or
+/// when the residual of the Newton equation satisfies
+/// $\lVert r_j\rVert \le \lVert r_0\rVert\min(\lVert r_0\rVert^\theta, \kappa)$
+/// (superlinear local convergence for $\theta > 0$). A step $\eta$ is
+/// accepted when $\rho = (f(x) - f(R_x\eta)) / (m(0) - m(\eta)) > \rho'$
+/// **and** $f(R_x\eta) \le f(x)$; the radius is quartered when
+/// $\rho < 1/4$ and doubled (up to [`TrustRegionParams::max_radius_factor`]
+/// times the initial radius) when $\rho > 3/4$ and the step reached the boundary.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrustRegionParams {
+    /// Maximum inner (conjugate-gradient) iterations per outer step; `0`
+    /// means the manifold dimension. Default 0.
+    pub max_inner: usize,
+    /// $\kappa$ of the inner stopping rule. Default $0.1$.
+    pub kappa: f64,
+    /// $\theta$ of the inner stopping rule. Default $1$ (quadratic).
+    pub theta: f64,
+    /// $\rho'$, the acceptance threshold, in $[0, 1/4)$. Default $0.1$.
+    pub rho_prime: f64,
+    /// The initial radius, in the norm of the preconditioner (the
+    /// $P^{-1}$-norm; the Frobenius norm without one), as a multiple of the
+    /// length $\sqrt{\langle g, Pg\rangle}$ of the preconditioned gradient
+    /// step. Default $1$.
+    pub initial_radius_factor: f64,
+    /// The largest radius as a multiple of the initial one. Default $10^3$.
+    pub max_radius_factor: f64,
+}
+
+impl Default for TrustRegionParams {
+    fn default() -> Self {
+        Self {
+            max_inner: 0,
+            kappa: 0.1,
+            theta: 1.0,
+            rho_prime: 0.1,
+            initial_radius_factor: 1.0,
+            max_radius_factor: 1e3,
+        }
+    }
 }
 
 /// Line search parameters.
@@ -97,8 +146,10 @@ pub struct Params {
     /// Largest accepted $\lVert X_0^\top X_0 - I\rVert_F$ per factor for the
     /// starting point. Default $10^{-8}$.
     pub feasibility_tolerance: f64,
-    /// Line search.
+    /// Line search (L-BFGS and gradient descent).
     pub line_search: LineSearchParams,
+    /// The trust-region method's parameters ([`Method::TrustRegion`]).
+    pub trust_region: TrustRegionParams,
 }
 
 impl Default for Params {
@@ -116,6 +167,7 @@ impl Default for Params {
             retraction: Retraction::Qr,
             feasibility_tolerance: 1e-8,
             line_search: LineSearchParams::default(),
+            trust_region: TrustRegionParams::default(),
         }
     }
 }
@@ -147,6 +199,22 @@ impl Params {
         }
         if self.stall_tolerance.is_nan() || self.stall_tolerance < 0.0 {
             return Err("stall_tolerance must be non-negative");
+        }
+        let tr = &self.trust_region;
+        if !(tr.kappa > 0.0 && tr.kappa < 1.0) {
+            return Err("trust_region.kappa must lie in (0, 1)");
+        }
+        if !(tr.theta >= 0.0 && tr.theta.is_finite()) {
+            return Err("trust_region.theta must be finite and >= 0");
+        }
+        if !(tr.rho_prime >= 0.0 && tr.rho_prime < 0.25) {
+            return Err("trust_region.rho_prime must lie in [0, 1/4)");
+        }
+        if !(tr.initial_radius_factor > 0.0 && tr.initial_radius_factor.is_finite()) {
+            return Err("trust_region.initial_radius_factor must be positive and finite");
+        }
+        if !(tr.max_radius_factor >= 1.0) {
+            return Err("trust_region.max_radius_factor must be >= 1");
         }
         if self.feasibility_tolerance.is_nan() || self.feasibility_tolerance < 0.0 {
             return Err("feasibility_tolerance must be non-negative");

@@ -1,0 +1,100 @@
+//! The synthetic coupled problems of `benches/couple.rs` (shared with
+//! `examples/methods.rs`): k = 20, k' = 40, l = 40.
+#![allow(dead_code)]
+
+use cqhb_joint::{Coupling, ShapeSpectrum};
+use cqhb_mesh::synthetic::Rng;
+use faer::Mat;
+
+pub const K: usize = 20;
+pub const KP: usize = 40;
+pub const L: usize = 40;
+
+pub fn gaussian(rng: &mut Rng, r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |_, _| rng.normal())
+}
+
+pub fn evals(rng: &mut Rng) -> Vec<f64> {
+    let mut v: Vec<f64> = (0..KP)
+        .map(|i| {
+            if i == 0 {
+                0.0
+            } else {
+                i as f64 * (1.0 + 0.5 * rng.uniform())
+            }
+        })
+        .collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+pub fn random_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let mut rng = Rng::new(seed);
+    let shapes = vec![
+        ShapeSpectrum::new(evals(&mut rng)),
+        ShapeSpectrum::new(evals(&mut rng)),
+    ];
+    let c = Coupling::new(0, 1, gaussian(&mut rng, L, KP), gaussian(&mut rng, L, KP));
+    (shapes, vec![c])
+}
+
+/// Sphere-like eigenvalues (multiplicities 1, 3, 5, 7, …, split by a
+/// relative 1e-4) and the block sizes.
+fn split_spectrum(rng: &mut Rng) -> (Vec<f64>, Vec<usize>) {
+    let mut ev = Vec::new();
+    let mut blocks = Vec::new();
+    let mut l = 0;
+    while ev.len() < KP {
+        let m = (2 * l + 1).min(KP - ev.len());
+        blocks.push(m);
+        for _ in 0..m {
+            ev.push((l * (l + 1)) as f64 * (1.0 + 1e-4 * rng.uniform()));
+        }
+        l += 1;
+    }
+    ev.sort_by(f64::total_cmp);
+    (ev, blocks)
+}
+
+/// `rows · R + 0.05 · noise`, R a random rotation inside each block.
+fn rotated(rng: &mut Rng, rows: &Mat<f64>, blocks: &[usize]) -> Mat<f64> {
+    let mut r = Mat::<f64>::zeros(KP, KP);
+    let mut lo = 0;
+    for &b in blocks {
+        let q = gaussian(rng, b, b).qr().compute_thin_Q();
+        r.as_mut().submatrix_mut(lo, lo, b, b).copy_from(q.as_ref());
+        lo += b;
+    }
+    let noise = gaussian(rng, L, KP);
+    let rotated = rows * &r;
+    Mat::from_fn(L, KP, |i, j| rotated[(i, j)] + 0.05 * noise[(i, j)])
+}
+
+/// Two shapes: shape 1's rows are shape 0's rotated inside the (split)
+/// degenerate eigenspaces plus 5 % noise.
+pub fn near_isometric_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let mut rng = Rng::new(seed);
+    let (ev, blocks) = split_spectrum(&mut rng);
+    let rows0 = gaussian(&mut rng, L, KP);
+    let rows1 = rotated(&mut rng, &rows0, &blocks);
+    let shapes = vec![ShapeSpectrum::new(ev.clone()), ShapeSpectrum::new(ev)];
+    (shapes, vec![Coupling::new(0, 1, rows0, rows1)])
+}
+
+/// Four shapes of the near-isometric kind, coupled along a cycle plus a chord.
+pub fn four_shape_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let mut rng = Rng::new(seed);
+    let (ev, blocks) = split_spectrum(&mut rng);
+    let rows0 = gaussian(&mut rng, L, KP);
+    let mut rows = vec![rows0.clone()];
+    for _ in 1..4 {
+        rows.push(rotated(&mut rng, &rows0, &blocks));
+    }
+    let shapes = vec![ShapeSpectrum::new(ev); 4];
+    let edges = [(0, 1), (1, 2), (2, 3), (3, 0), (0, 2)];
+    let couplings = edges
+        .iter()
+        .map(|&(s, t)| Coupling::new(s, t, rows[s].clone(), rows[t].clone()))
+        .collect();
+    (shapes, couplings)
+}
