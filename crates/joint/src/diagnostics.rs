@@ -98,7 +98,9 @@ pub fn relative_coupling_residual(
     weighted(&mut fa, weights);
     weighted(&mut fb, weights);
     let scale = (0.5 * (norm2(fa.as_ref()) + norm2(fb.as_ref()))).sqrt();
-    coupling_residual(rows_source, a, rows_target, b, weights) / scale
+    // (PΦ̄A − QΨ̄B)V = PΦ̄AV − QΨ̄BV: the residual from the products at hand.
+    crate::linalg::axpy(&mut fa, -1.0, fb.as_ref());
+    norm2(fa.as_ref()).sqrt() / scale
 }
 
 /// The coupled basis $\hat\Phi = \bar\Phi A$: `evecs` ($n\times k'$) times

@@ -129,6 +129,24 @@ pub enum JointError {
         /// Coupling index.
         coupling: usize,
     },
+    /// Bad input to [`Coupling::from_functions`](crate::Coupling::from_functions):
+    /// a dimension mismatch or a non-finite entry, on one side of the
+    /// coupling `source` → `target`.
+    #[error(
+        "function coupling {source_shape} -> {target_shape}, {side:?} side (shape {shape}): {what}"
+    )]
+    FunctionInput {
+        /// The coupling's source shape.
+        source_shape: usize,
+        /// The coupling's target shape.
+        target_shape: usize,
+        /// Which side is wrong.
+        side: Side,
+        /// The shape of that side.
+        shape: usize,
+        /// What is wrong.
+        what: String,
+    },
     /// A given starting point has the wrong number or shape of matrices.
     #[error("starting point: expected {expected} matrices of shape k' x k; {reason}")]
     BadStart {

@@ -66,6 +66,6 @@ pub mod procrustes;
 pub use cost::Cost;
 pub use coupled::{
     CoupleInfo, CoupleParams, CoupledProblem, Coupling, CouplingScaling, EigenvalueScaling, Init,
-    ObjectiveTerms, Penalty, ShapeSpectrum, couple, couple_from,
+    Mass, ObjectiveTerms, Penalty, ShapeSpectrum, couple, couple_from,
 };
 pub use error::{JointError, Side};

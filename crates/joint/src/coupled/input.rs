@@ -101,6 +101,65 @@ impl Coupling {
         Ok(Self::new(source, target, rs, rt))
     }
 
+    /// A coupling by corresponding **functions** instead of points: column
+    /// $i$ of `functions_source` ($F$, $n_s\times q$) on shape $s$
+    /// corresponds to column $i$ of `functions_target` ($G$, $n_t\times q$)
+    /// on shape $t$ (region indicators, descriptors, landmark distances, …).
+    /// The coupling rows are the spectral coefficients of the functions,
+    /// `rows_source` $= F^\top D_s\bar\Phi_s$ ($q\times k'_s$) and
+    /// `rows_target` $= G^\top D_t\bar\Phi_t$, so the term is
+    /// $\mu\lVert(F^\top D_s\bar\Phi_s A_s - G^\top D_t\bar\Phi_t A_t)V\rVert_F^2$:
+    /// the coefficients of corresponding functions agree in the coupled
+    /// bases. A point coupling is the special case of delta functions
+    /// $f = e_v / d_v$ (diagonal mass), whose coefficients are the rows of
+    /// $\bar\Phi$ at $v$; indicator functions $f = e_v$ give those rows
+    /// times $d_v$.
+    ///
+    /// # Errors
+    ///
+    /// [`JointError::FunctionInput`], naming the coupling's shapes and the
+    /// side, when the eigenvectors, the mass and the functions of a side
+    /// disagree in their number of vertices, when the two sides have
+    /// different numbers of functions $q$ (or none), or on a non-finite
+    /// entry.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_functions(
+        source: usize,
+        target: usize,
+        evecs_source: faer::MatRef<'_, f64>,
+        mass_source: Mass<'_>,
+        functions_source: faer::MatRef<'_, f64>,
+        evecs_target: faer::MatRef<'_, f64>,
+        mass_target: Mass<'_>,
+        functions_target: faer::MatRef<'_, f64>,
+    ) -> Result<Self, JointError> {
+        let fail = |side, what: String| JointError::FunctionInput {
+            source_shape: source,
+            target_shape: target,
+            side,
+            shape: if side == Side::Source { source } else { target },
+            what,
+        };
+        if functions_source.ncols() != functions_target.ncols() {
+            return Err(fail(
+                Side::Target,
+                format!(
+                    "{} functions, the source side has {}",
+                    functions_target.ncols(),
+                    functions_source.ncols()
+                ),
+            ));
+        }
+        if functions_source.ncols() == 0 {
+            return Err(fail(Side::Source, "no functions".into()));
+        }
+        let rows_source = spectral_coefficients(evecs_source, mass_source, functions_source)
+            .map_err(|what| fail(Side::Source, what))?;
+        let rows_target = spectral_coefficients(evecs_target, mass_target, functions_target)
+            .map_err(|what| fail(Side::Target, what))?;
+        Ok(Self::new(source, target, rows_source, rows_target))
+    }
+
     /// The number of corresponding points $l$.
     pub fn len(&self) -> usize {
         self.rows_source.nrows()
@@ -110,6 +169,88 @@ impl Coupling {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// The mass matrix $D$ of a shape, for [`Coupling::from_functions`].
+#[derive(Clone, Copy, Debug)]
+pub enum Mass<'a> {
+    /// A lumped (diagonal) mass: $D = \operatorname{diag}(d)$, one entry per vertex.
+    Diagonal(&'a [f64]),
+    /// A general sparse symmetric mass matrix ($n\times n$, both triangles
+    /// stored, e.g. the consistent FEM mass).
+    Sparse(faer::sparse::SparseColMatRef<'a, usize, f64>),
+}
+
+impl Mass<'_> {
+    /// $n$, the number of vertices.
+    pub fn dim(&self) -> usize {
+        match self {
+            Mass::Diagonal(d) => d.len(),
+            Mass::Sparse(m) => m.nrows(),
+        }
+    }
+
+    /// $DX$.
+    fn apply(&self, x: faer::MatRef<'_, f64>) -> Result<Mat<f64>, String> {
+        match *self {
+            Mass::Diagonal(d) => {
+                if let Some(i) = d.iter().position(|v| !v.is_finite()) {
+                    return Err(format!("mass entry {i} is not finite"));
+                }
+                Ok(Mat::from_fn(x.nrows(), x.ncols(), |i, j| d[i] * x[(i, j)]))
+            }
+            Mass::Sparse(m) => {
+                if m.nrows() != m.ncols() {
+                    return Err(format!("mass is {} x {}, not square", m.nrows(), m.ncols()));
+                }
+                let mut out = Mat::<f64>::zeros(x.nrows(), x.ncols());
+                for c in 0..m.ncols() {
+                    let rows = m.symbolic().row_idx_of_col_raw(c);
+                    let vals = m.val_of_col(c);
+                    for (&r, &v) in rows.iter().zip(vals) {
+                        if !v.is_finite() {
+                            return Err(format!("mass entry ({r}, {c}) is not finite"));
+                        }
+                        for j in 0..x.ncols() {
+                            out[(r, j)] += v * x[(c, j)];
+                        }
+                    }
+                }
+                Ok(out)
+            }
+        }
+    }
+}
+
+/// $F^\top D\bar\Phi$, after checking the dimensions and finiteness.
+fn spectral_coefficients(
+    evecs: faer::MatRef<'_, f64>,
+    mass: Mass<'_>,
+    functions: faer::MatRef<'_, f64>,
+) -> Result<Mat<f64>, String> {
+    let n = evecs.nrows();
+    if mass.dim() != n {
+        return Err(format!(
+            "mass has {} vertices, the eigenvectors {n}",
+            mass.dim()
+        ));
+    }
+    if functions.nrows() != n {
+        return Err(format!(
+            "functions have {} rows, the eigenvectors {n}",
+            functions.nrows()
+        ));
+    }
+    for (what, m) in [("eigenvector", evecs), ("function", functions)] {
+        for j in 0..m.ncols() {
+            if let Some(i) = (0..n).find(|&i| !m[(i, j)].is_finite()) {
+                return Err(format!("{what} entry ({i}, {j}) is not finite"));
+            }
+        }
+    }
+    // (DF)ᵀΦ̄ = FᵀDΦ̄ for symmetric D; DF is the smaller product when q < k'.
+    let df = mass.apply(functions)?;
+    Ok(crate::linalg::tmul(df.as_ref(), evecs))
 }
 
 /// Checks shapes and couplings against each other and $k$.

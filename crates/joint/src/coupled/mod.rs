@@ -16,6 +16,6 @@ mod problem;
 
 pub use couple::{CoupleInfo, CoupleParams, Init, couple, couple_from};
 pub(crate) use coupling_term::residual;
-pub use input::{Coupling, ShapeSpectrum};
+pub use input::{Coupling, Mass, ShapeSpectrum};
 pub use penalty::Penalty;
 pub use problem::{CoupledProblem, CouplingScaling, EigenvalueScaling, ObjectiveTerms};
