@@ -34,14 +34,30 @@ fn main() {
         let t = std::time::Instant::now();
         let eig = solve(&p, &params).unwrap();
         let i = &eig.info;
+        // max |ΦᵀBΦ − I|
+        let bphi = faer::Mat::<f64>::from_fn(eig.vectors.nrows(), eig.vectors.ncols(), |r, c| {
+            d[r] * eig.vectors[(r, c)]
+        });
+        let g = eig.vectors.transpose() * &bphi;
+        let mut orth = 0.0f64;
+        for r in 0..g.nrows() {
+            for c in 0..g.ncols() {
+                let e = if r == c { 1.0 } else { 0.0 };
+                orth = orth.max((g[(r, c)] - e).abs());
+            }
+        }
         println!(
-            "n={} k={k} b={} m={} total={:.3}s factor={:.3}s solve={:.3}s iters={} restarts={} solves={} maxres={:.1e} checks={:?} wall={:.3}",
+            "n={} k={k} b={} m={} total={:.3}s factor={:.3}s solve={:.3}s [op {:.3} orth {:.3} rr {:.3} res {:.3}] iters={} restarts={} solves={} maxres={:.1e} orth={orth:.1e} checks={:?} wall={:.3}",
             i.n,
             i.block_size,
             i.max_basis,
             i.total_seconds,
             i.factor_seconds,
             i.solve_seconds,
+            i.profile.operator_seconds,
+            i.profile.orthogonalize_seconds,
+            i.profile.restart_seconds,
+            i.profile.residual_seconds,
             i.iterations,
             i.restarts,
             i.solves,

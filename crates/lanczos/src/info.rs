@@ -29,6 +29,22 @@ pub struct InertiaCheck {
     pub found: usize,
 }
 
+/// Where the iteration's time went (seconds, all shifts together): a
+/// coarse profile, measured with `Instant` around each phase.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Profile {
+    /// Operator applications $T F = (A - \sigma B)^{-1} B F$ (the
+    /// multi-right-hand-side triangular solves).
+    pub operator_seconds: f64,
+    /// $B$-orthogonalization of the new blocks (Gram–Schmidt and SVQB).
+    pub orthogonalize_seconds: f64,
+    /// Rayleigh–Ritz at the restarts: the small eigenproblem and the basis
+    /// update $V \leftarrow V Y$.
+    pub restart_seconds: f64,
+    /// Residual estimates and true residuals of the candidates, locking.
+    pub residual_seconds: f64,
+}
+
 /// Diagnostics of [`solve`](crate::solve).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Info {
@@ -66,6 +82,17 @@ pub struct Info {
     pub solve_seconds: f64,
     /// Seconds in total.
     pub total_seconds: f64,
+    /// Breakdown of the iteration's time.
+    pub profile: Profile,
+}
+
+impl Profile {
+    pub(crate) fn add(&mut self, o: &Profile) {
+        self.operator_seconds += o.operator_seconds;
+        self.orthogonalize_seconds += o.orthogonalize_seconds;
+        self.restart_seconds += o.restart_seconds;
+        self.residual_seconds += o.residual_seconds;
+    }
 }
 
 impl Info {
@@ -87,6 +114,7 @@ impl Info {
             factor_seconds: 0.0,
             solve_seconds: 0.0,
             total_seconds: 0.0,
+            profile: Profile::default(),
         }
     }
 

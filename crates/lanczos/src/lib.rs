@@ -112,7 +112,7 @@ mod solve;
 pub use dense::dense_eigen;
 pub use error::EigenError;
 pub use inertia::{Inertia, count_below};
-pub use info::{InertiaCheck, Info, Method};
+pub use info::{InertiaCheck, Info, Method, Profile};
 pub use operator::{Operator, PencilOperator};
 pub use output::{EIGS_JSON, EVALS_FILE, EVECS_FILE, report_json, write_outputs};
 pub use params::{

@@ -26,7 +26,7 @@ use crate::params::{Params, Progress};
 use crate::pencil::Pencil;
 use crate::residual::backward_errors;
 use crate::shift_invert::Factorization;
-use crate::solve::{Eigen, basis_size, gap_above, iterate};
+use crate::solve::{Eigen, basis_size, gap_above, iterate, retry_missing};
 
 /// Pairs of different slices are $B$-orthogonal only to the accuracy of the
 /// eigenvectors (tolerance / relative gap). Two passes of block classical
@@ -141,6 +141,7 @@ pub(crate) fn solve_sliced(
             info.iterations += st.iterations;
             info.restarts += st.restarts;
             info.solves += st.solves;
+            info.profile.add(&st.profile);
             let lambda: Vec<f64> = locked.theta.iter().map(|t| sigma + 1.0 / t).collect();
             let sel = nearest(&lambda, sigma, nev.min(lambda.len()));
             let d_max = sel
@@ -180,12 +181,13 @@ pub(crate) fn solve_sliced(
             let expected = nu_hi.saturating_sub(nu_lo);
             let accepted: Vec<usize> = inside.iter().copied().filter(|&i| lambda[i] < hi).collect();
             let found = accepted.len();
-            info.inertia_checks.push(InertiaCheck {
+            let check = InertiaCheck {
                 lo,
                 hi,
                 expected,
                 found,
-            });
+            };
+            info.inertia_checks.push(check);
             if expected == found && found > 0 {
                 if values.is_empty() {
                     lambda_min = lambda[accepted[0]];
@@ -209,17 +211,12 @@ pub(crate) fn solve_sliced(
                 nu_lo = nu_hi;
                 break;
             }
-            if found > expected || attempt as usize >= params.inertia_retries {
-                return Err(EigenError::MissingEigenvalues {
-                    lo,
-                    hi,
-                    expected,
-                    found,
-                });
-            }
-            attempt += 1;
-            nev = locked.theta.len() + expected.saturating_sub(found).max(b);
-            prior = Some(locked);
+            // Too few (or none yet): rerun deflated, asking at least a
+            // block more.
+            let (more, deflated) =
+                retry_missing(&check, locked, &mut attempt, params.inertia_retries, b)?;
+            nev = more;
+            prior = Some(deflated);
         }
         slice += 1;
     }

@@ -235,6 +235,7 @@ fn solve_one_shift(
         info.iterations += st.iterations;
         info.restarts += st.restarts;
         info.solves += st.solves;
+        info.profile.add(&st.profile);
         let lambda: Vec<f64> = locked.theta.iter().map(|t| sigma + 1.0 / t).collect();
         let sel = nearest(&lambda, sigma, k);
         if !params.verify_inertia || sel.len() < k {
@@ -281,29 +282,50 @@ fn solve_one_shift(
         info.factor_seconds += t.elapsed().as_secs_f64();
         let expected = nu_hi.saturating_sub(nu_lo);
         let found = lambda.iter().filter(|&&l| l >= lo && l < hi).count();
-        info.inertia_checks.push(InertiaCheck {
+        let check = InertiaCheck {
             lo,
             hi,
             expected,
             found,
-        });
+        };
+        info.inertia_checks.push(check);
         if expected == found {
             return Ok(finish(info, t_solve, &lambda, &locked, &sel));
         }
-        if found > expected || attempt as usize >= params.inertia_retries {
-            return Err(EigenError::MissingEigenvalues {
-                lo,
-                hi,
-                expected,
-                found,
-            });
-        }
-        // Missing ones: continue from a fresh random block, deflating
-        // everything found.
-        attempt += 1;
-        nev = locked.theta.len() + (expected - found);
-        prior = Some(locked);
+        let (more, deflated) =
+            retry_missing(&check, locked, &mut attempt, params.inertia_retries, 0)?;
+        nev = more;
+        prior = Some(deflated);
     }
+}
+
+/// After an inertia check over $[\mathrm{lo}, \mathrm{hi})$ that did not
+/// match, for one shift and for a slice alike: when fewer eigenvalues were
+/// found than Sylvester's law counts, the iteration reruns from a fresh
+/// random block with everything found (`locked`) deflated, asking for the
+/// missing ones (at least `min_extra` more); returns that number of pairs
+/// wanted and the pairs to deflate, and counts the attempt. More found
+/// than counted (a numerical failure), or no retries left
+/// (`retries` = [`Params::inertia_retries`]), is
+/// [`EigenError::MissingEigenvalues`].
+pub(crate) fn retry_missing(
+    check: &InertiaCheck,
+    locked: Locked,
+    attempt: &mut u64,
+    retries: usize,
+    min_extra: usize,
+) -> Result<(usize, Locked), EigenError> {
+    if check.found > check.expected || *attempt as usize >= retries {
+        return Err(EigenError::MissingEigenvalues {
+            lo: check.lo,
+            hi: check.hi,
+            expected: check.expected,
+            found: check.found,
+        });
+    }
+    *attempt += 1;
+    let nev = locked.theta.len() + (check.expected - check.found).max(min_extra);
+    Ok((nev, locked))
 }
 
 fn finish(

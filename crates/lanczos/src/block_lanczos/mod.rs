@@ -26,6 +26,9 @@ mod restart;
 
 use faer::{Mat, MatRef, Par};
 
+use std::time::Instant;
+
+use crate::info::Profile;
 use crate::kernels::{col, dot};
 use crate::operator::Operator;
 use crate::residual::backward_error;
@@ -75,6 +78,7 @@ pub(crate) struct Stats {
     pub iterations: usize,
     pub restarts: usize,
     pub solves: usize,
+    pub profile: Profile,
 }
 
 /// The result of a run (also the partial result of a failed one).
@@ -174,8 +178,11 @@ pub(crate) fn run<O: Operator>(
         let m0 = m;
         while m + b <= m_lim {
             let fstart = nl + m;
+            let t = Instant::now();
             let mut w = v.as_ref().subcols(fstart, b).to_owned();
             op.apply(w.as_mut());
+            stats.profile.operator_seconds += t.elapsed().as_secs_f64();
+            let t = Instant::now();
             stats.iterations += 1;
             stats.solves += b;
             // In exact arithmetic T F couples only to F, the block before
@@ -206,9 +213,11 @@ pub(crate) fn run<O: Operator>(
                 }
             }
             v.as_mut().subcols_mut(nl + m, b).copy_from(&w);
+            stats.profile.orthogonalize_seconds += t.elapsed().as_secs_f64();
         }
 
         // Rayleigh–Ritz.
+        let t = Instant::now();
         stats.restarts += 1;
         let Some((theta, y)) = ritz(h.as_ref().submatrix(0, 0, m, m)) else {
             return Err(Box::new(outcome(
@@ -228,6 +237,8 @@ pub(crate) fn run<O: Operator>(
         let want = cfg.nev.saturating_sub(nl);
         let p = ((want + m) / 2).max(want + b).min(m - b).max(1);
         multiply_in_place(v.as_mut().subcols_mut(nl, m), y.as_ref().subcols(0, p), par);
+        stats.profile.restart_seconds += t.elapsed().as_secs_f64();
+        let t = Instant::now();
 
         // Backward errors from the Krylov–Schur relation: the residual of
         // (θ, φ = V y) in the original problem is −(1/θ) K F S y, with
@@ -323,6 +334,7 @@ pub(crate) fn run<O: Operator>(
             .chain(p..m_old)
             .map(|i| theta[i].abs() + est[i])
             .fold(0.0, f64::max);
+        stats.profile.residual_seconds += t.elapsed().as_secs_f64();
         progress(nl, stats);
 
         if nl >= cfg.nev {

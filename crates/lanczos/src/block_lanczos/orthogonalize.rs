@@ -21,6 +21,22 @@ const MAX_PASSES: usize = 3;
 /// A direction whose $B$-norm is below this fraction of the block's norm
 /// before projection is numerical noise and is replaced.
 const RANK_TOL: f64 = 1e-13;
+/// A Gram–Schmidt coefficient $|c_{ij}| \le$ this × $\lVert w_j\rVert_B$
+/// (the column's norm before the pass) is not subtracted: the column is
+/// already orthogonal to $v_i$ to rounding, and skipping the update of a
+/// whole segment of $V$ saves a pass over those columns. Measured on the
+/// 40,962-vertex icosphere ($k = 50$, $b = 8$): after the local pass the
+/// coefficients along the active basis are $10^{-18}$–$10^{-16}$ relative
+/// (the block Lanczos recurrence keeps orthogonality there), those along
+/// locked vectors $10^{-14}$–$10^{-11}$ (each application of $T$
+/// amplifies their rounding-level components by $\theta_{\text{locked}} /
+/// \theta$), so in practice the update runs against the locked vectors and
+/// the local range only. A skipped correction perturbs orthogonality by at
+/// most this relative amount, far below the $10^{-10}$ asked of
+/// $\Phi^\top B \Phi$.
+const NEGLIGIBLE: f64 = 1e-12;
+/// Columns of the active basis per segment of the conditional update.
+const SEGMENT: usize = 32;
 /// After SVQB, the block is projected once more when a kept direction had
 /// less than this fraction of the block's norm before projection.
 const REPROJECT_RATIO: f64 = 1e-5;
@@ -88,9 +104,42 @@ pub(crate) fn project_out<O: Operator>(
             1.0,
             par,
         );
-        matmul(w.rb_mut(), Accum::Add, vv, cpp.rb(), -1.0, par);
-        let mut cs = c.as_mut().subrows_mut(from, to - from);
-        cs += cpp.rb();
+        // The update w ← w − V C, segment by segment, only where some
+        // coefficient is above rounding level (see `NEGLIGIBLE`).
+        let mut updated = false;
+        let mut s0 = from;
+        while s0 < to {
+            let s1 = if s0 < locked {
+                locked.min(to)
+            } else {
+                (s0 + SEGMENT).min(to)
+            };
+            let seg = cpp.rb().subrows(s0 - from, s1 - s0);
+            let needed = (0..b).any(|j| {
+                let lim = NEGLIGIBLE * before[j];
+                (0..seg.nrows()).any(|i| seg[(i, j)].abs() > lim)
+            });
+            if needed {
+                matmul(
+                    w.rb_mut(),
+                    Accum::Add,
+                    v.subcols(s0, s1 - s0),
+                    seg,
+                    -1.0,
+                    par,
+                );
+                let mut cs = c.as_mut().subrows_mut(s0, s1 - s0);
+                cs += seg;
+                updated = true;
+            }
+            s0 = s1;
+        }
+        if !updated {
+            if pass >= first_full {
+                break;
+            }
+            continue;
+        }
         op.apply_b(bw.rb_mut(), w.rb());
         let after = b_norms(w.rb(), bw.rb());
         let settled = after
