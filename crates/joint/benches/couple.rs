@@ -46,6 +46,11 @@ fn bench_couple(c: &mut Criterion) {
         group.bench_function(format!("{name}/lbfgs_unpreconditioned"), |b| {
             b.iter(|| solve(black_box(&shapes), &couplings, &plain))
         });
+        let mut tr = CoupleParams::new(K);
+        tr.optimizer.method = Method::TrustRegion;
+        group.bench_function(format!("{name}/trust_region"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &tr))
+        });
         let mut gd = CoupleParams::new(K);
         gd.optimizer.method = Method::GradientDescent;
         group.bench_function(format!("{name}/gradient_descent_2000_iterations"), |b| {

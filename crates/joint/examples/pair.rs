@@ -2,7 +2,7 @@
 //! coupled basis) and prints the paper's diagnostics, for checking the
 //! defaults on real data:
 //!
-//! `cargo run --release -p cqhb-joint --example pair -- MESH_A MESH_B [PAIRS|identity] [L]`
+//! `cargo run --release -p cqhb-joint --example pair -- MESH_A MESH_B [PAIRS|identity] [L] [lbfgs|tr|gd]`
 //!
 //! With `identity` (default), vertex i ↔ vertex i (poses of one
 //! connectivity, e.g. `cat-lion/cat-reference.obj cat-lion/cat-01.obj`) and
@@ -63,8 +63,15 @@ fn main() {
     let coupling =
         Coupling::from_correspondences(0, 1, ea.vectors.as_ref(), &pa, eb.vectors.as_ref(), &pb)
             .unwrap();
+    let mut params = CoupleParams::new(k);
+    params.optimizer.method = match args.get(4).map(String::as_str) {
+        None | Some("lbfgs") => cqhb_joint::optimize::Method::Lbfgs,
+        Some("tr") => cqhb_joint::optimize::Method::TrustRegion,
+        Some("gd") => cqhb_joint::optimize::Method::GradientDescent,
+        Some(m) => panic!("unknown method {m}"),
+    };
     let start = std::time::Instant::now();
-    let info = match couple(&shapes, &[coupling], &CoupleParams::new(k)) {
+    let info = match couple(&shapes, &[coupling], &params) {
         Ok((_, info)) => info,
         Err(JointError::NotConverged { info, .. }) => {
             println!("(not converged within the budget; best point reported)");
@@ -73,10 +80,12 @@ fn main() {
         Err(e) => panic!("{e}"),
     };
     println!(
-        "{} points, optimize {:.3} s, {} iterations",
+        "{} points, optimize {:.3} s, {} iterations, {} Hessian products, {:?}",
         pa.len(),
         start.elapsed().as_secs_f64(),
-        info.optimizer.iterations
+        info.optimizer.iterations,
+        info.optimizer.hessian_products,
+        info.optimizer.stop_reason
     );
     println!(
         "off/diag ratio   before {:?} after {:?}",

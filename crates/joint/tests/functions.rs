@@ -130,8 +130,13 @@ fn indicator_functions_equal_the_point_coupling_scaled_by_the_mass() {
         ShapeSpectrum::new(random_evals(&mut rng, kp)),
         ShapeSpectrum::new(random_evals(&mut rng, kp)),
     ];
-    let (xp, ip) = couple(&shapes, &[points.clone()], &CoupleParams::new(k)).unwrap();
-    let (xf, inf) = couple(&shapes, &[c.clone()], &CoupleParams::new(k)).unwrap();
+    let (xp, ip) = couple(
+        &shapes,
+        std::slice::from_ref(&points),
+        &CoupleParams::new(k),
+    )
+    .unwrap();
+    let (xf, inf) = couple(&shapes, std::slice::from_ref(&c), &CoupleParams::new(k)).unwrap();
     for s in 0..2 {
         assert!(max_diff(&xp[s], &xf[s]) < 1e-10);
     }

@@ -213,7 +213,7 @@ impl Params {
         if !(tr.initial_radius_factor > 0.0 && tr.initial_radius_factor.is_finite()) {
             return Err("trust_region.initial_radius_factor must be positive and finite");
         }
-        if !(tr.max_radius_factor >= 1.0) {
+        if tr.max_radius_factor.is_nan() || tr.max_radius_factor < 1.0 {
             return Err("trust_region.max_radius_factor must be >= 1");
         }
         if self.feasibility_tolerance.is_nan() || self.feasibility_tolerance < 0.0 {

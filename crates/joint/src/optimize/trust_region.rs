@@ -160,7 +160,7 @@ impl<C: Cost + ?Sized> Model<'_, C> {
             let d_hd = m.inner(&delta, &hdelta);
             let alpha = z_r / d_hd;
             let e_pe_new = e_pe + 2.0 * alpha * e_pd + alpha * alpha * d_pd;
-            if !(d_hd > 0.0) || e_pe_new >= radius2 || !alpha.is_finite() {
+            if d_hd.is_nan() || d_hd <= 0.0 || e_pe_new >= radius2 || !alpha.is_finite() {
                 // Negative curvature or the boundary: go to the boundary.
                 let tau = (-e_pd + (e_pd * e_pd + d_pd * (radius2 - e_pe)).sqrt()) / d_pd;
                 if tau.is_finite() {
