@@ -9,6 +9,11 @@
 //!   point correspondences.
 //! - [`fmap`]: functional maps (`fmap_12` from a `p2p_21`) and their
 //!   diagonality.
+//! - [`geodesic`]: heat-method geodesic distances, geodesic diameter.
+//! - [`descriptors`]: HKS, WKS, landmark heat kernels.
+//! - [`matching`]: [`match_shapes`](matching::match_shapes), functional
+//!   correspondence in Laplacian or coupled bases with refinement.
+//! - [`eval`]: geodesic errors against ground truth, cumulative curves.
 //! - [`sample`]: farthest-point sampling.
 //! - [`demo`]: the built-in synthetic pair of `cqhb demo`.
 //!
@@ -23,8 +28,12 @@
 pub mod basis;
 pub mod couple;
 pub mod demo;
+pub mod descriptors;
 mod error;
+pub mod eval;
 pub mod fmap;
+pub mod geodesic;
+pub mod matching;
 pub mod sample;
 
 pub use basis::{BasisParams, BasisTimings, SpectralBasis};

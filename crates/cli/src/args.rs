@@ -36,6 +36,14 @@ pub enum Command {
     /// non-isometric shapes with known correspondence and reports how much
     /// better their bases agree.
     Demo(DemoArgs),
+    /// Point-to-point correspondence MESH_2 → MESH_1 from a few
+    /// corresponding points, by a functional map in coupled bases (the
+    /// paper's) or in Laplacian eigenbases: writes p2p_21.txt, fmap_12.npy
+    /// and match.json.
+    Match(MatchArgs),
+    /// Mean geodesic error (normalized by √area of MESH_1) and cumulative
+    /// curve of a point-to-point map against ground truth.
+    Eval(EvalArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -285,7 +293,8 @@ pub struct CoupleArgs {
     /// Correspondences. With two meshes: FILE, lines `i j` (vertex i of mesh
     /// 0 ↔ vertex j of mesh 1). With more: I:J:FILE once per coupled pair.
     /// FILE may be `identity` for meshes sharing one connectivity (vertex i ↔
-    /// vertex i; use with --sample).
+    /// vertex i; use with --sample), or `A.vts,B.vts`: two line-aligned
+    /// index lists (TOSCA's; add --one-based).
     #[arg(long, required = true)]
     pub corr: Vec<String>,
     /// Indices in the correspondence files start at 1 (default 0).
@@ -319,4 +328,84 @@ pub struct DemoArgs {
     pub points: usize,
     #[command(flatten)]
     pub options: CoupleOptions,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum MethodArg {
+    /// Eq. 19: diagonal map in bases coupled with the correspondences.
+    Coupled,
+    /// Eq. 18: the standard functional map in Laplacian eigenbases, the
+    /// correspondences turned into landmark descriptors.
+    Laplacian,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RefineArg {
+    /// Nearest neighbours in the spectral embedding.
+    None,
+    /// The ICP-like alternation of Ovsjanikov et al. 2012.
+    Icp,
+    /// ZoomOut (Melzi et al. 2019) up to --zoomout-k.
+    Zoomout,
+}
+
+#[derive(Debug, Args)]
+pub struct MatchArgs {
+    /// The shape matched onto (vertices of MESH_2 get a vertex of MESH_1).
+    pub mesh_1: PathBuf,
+    /// The shape whose vertices are matched.
+    pub mesh_2: PathBuf,
+    /// Correspondences `i j` (vertex i of MESH_1 ↔ vertex j of MESH_2), or
+    /// `A.vts,B.vts`, or `identity`.
+    #[arg(long)]
+    pub corr: String,
+    /// Indices in the correspondence and truth files start at 1.
+    #[arg(long)]
+    pub one_based: bool,
+    /// Use only this many correspondences (farthest-point samples on MESH_1).
+    #[arg(long)]
+    pub sample: Option<usize>,
+    /// Functional-map method.
+    #[arg(long, value_enum, default_value = "coupled")]
+    pub method: MethodArg,
+    /// Refinement of the point map.
+    #[arg(long, value_enum, default_value = "none")]
+    pub refine: RefineArg,
+    /// Size of ZoomOut's final map (eigenpairs computed accordingly).
+    #[arg(long, default_value_t = 60)]
+    pub zoomout_k: usize,
+    /// Ground truth to evaluate against (same syntax as --corr), optional.
+    #[arg(long)]
+    pub truth: Option<String>,
+    #[command(flatten)]
+    pub options: CoupleOptions,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Read the inputs as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The shape the map lands on.
+    pub mesh_1: PathBuf,
+    /// The shape whose vertices are mapped.
+    pub mesh_2: PathBuf,
+    /// The map: line i holds the vertex of MESH_1 for vertex i of MESH_2.
+    #[arg(long)]
+    pub p2p: PathBuf,
+    /// Ground truth (`i j` pairs, `A.vts,B.vts` or `identity`).
+    #[arg(long)]
+    pub truth: String,
+    /// Indices in --p2p and --truth start at 1.
+    #[arg(long)]
+    pub one_based: bool,
+    /// Write the report (mean, curve) to this JSON file as well.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Read the inputs as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
 }

@@ -119,19 +119,7 @@ fn read_correspondences(
     let mut out = Vec::new();
     for spec in &args.corr {
         let (i, j, file) = parse_corr_spec(spec, meshes.len())?;
-        let (ni, nj) = (meshes[i].1.n_vertices(), meshes[j].1.n_vertices());
-        let mut pairs: Vec<[u32; 2]> = if file == "identity" {
-            if ni != nj {
-                return Err(input_error!(
-                    "--corr {spec:?}: identity needs one vertex count, but {} has {ni} and {} has {nj}",
-                    meshes[i].0,
-                    meshes[j].0
-                ));
-            }
-            (0..ni as u32).map(|v| [v, v]).collect()
-        } else {
-            cqhb_mesh::corr::read_pairs(&file, base, [Some(ni), Some(nj)])?
-        };
+        let mut pairs = read_pairs_spec(&file, base, [&meshes[i], &meshes[j]])?;
         if let Some(l) = args.sample {
             pairs = subsample(&pairs, &meshes[i].1, l);
         }
@@ -150,9 +138,44 @@ fn read_correspondences(
     Ok(out)
 }
 
+/// Reads one correspondence `spec` between meshes `m`: `identity` (vertex
+/// i ↔ vertex i, one vertex count needed), `FILE_A,FILE_B` (two line-aligned
+/// index lists such as TOSCA's `.vts`: line r of one ↔ line r of the other)
+/// or a pair file (`i j` lines). Indices are bounds-checked (errors name the
+/// file and line).
+pub fn read_pairs_spec(
+    spec: &str,
+    base: IndexBase,
+    m: [&(String, TriMesh); 2],
+) -> Result<Vec<[u32; 2]>> {
+    let (ni, nj) = (m[0].1.n_vertices(), m[1].1.n_vertices());
+    if spec == "identity" {
+        if ni != nj {
+            return Err(input_error!(
+                "correspondence {spec:?}: identity needs one vertex count, but {} has {ni} and {} has {nj}",
+                m[0].0,
+                m[1].0
+            ));
+        }
+        return Ok((0..ni as u32).map(|v| [v, v]).collect());
+    }
+    if let Some((a, b)) = spec.split_once(',') {
+        let la = cqhb_mesh::corr::read_index_list(a, base, Some(ni))?;
+        let lb = cqhb_mesh::corr::read_index_list(b, base, Some(nj))?;
+        return cqhb_mesh::corr::pairs_from_lists(&la, &lb)
+            .with_context(|| format!("{a} and {b}"))
+            .map_err(|e| input_error!("{e:#}"));
+    }
+    Ok(cqhb_mesh::corr::read_pairs(
+        spec,
+        base,
+        [Some(ni), Some(nj)],
+    )?)
+}
+
 /// `count` of `pairs` spread over the source mesh by farthest-point sampling
 /// (starting from the first pair), in sampling order.
-fn subsample(pairs: &[[u32; 2]], source: &TriMesh, count: usize) -> Vec<[u32; 2]> {
+pub fn subsample(pairs: &[[u32; 2]], source: &TriMesh, count: usize) -> Vec<[u32; 2]> {
     let candidates: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();
     let Some(&start) = candidates.first() else {
         return Vec::new();

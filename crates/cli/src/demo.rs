@@ -5,7 +5,8 @@
 //! Writes into `--out` (default `./cqhb-demo`): the two shapes
 //! (`shape_I.off`), the correspondences given (`corr.txt`, 0-based
 //! `i j`), the ground truth (`p2p_10.txt`: line i holds the vertex of
-//! shape 0 matched to vertex i of shape 1), the outputs of `cqhb couple`
+//! shape 0 matched to vertex i of shape 1; `truth.txt`: the same as `i j`
+//! pairs, for `cqhb match --truth` and `cqhb eval --truth`), the outputs of `cqhb couple`
 //! (`coupled_I.npy`, `coeffs_I.npy`, `evals_I.npy`, `couple.json`), the
 //! first coupled basis functions as coloured meshes for any glTF viewer
 //! (`coupled_I_fJ.glb`, diverging colormap, red positive, blue negative) and
@@ -62,6 +63,12 @@ pub fn run(args: DemoArgs) -> Result<()> {
     cqhb_mesh::corr::write_pairs(dir.join("corr.txt"), &corr.pairs, IndexBase::Zero)?;
     let gt: Vec<u32> = pair.p2p_10.iter().map(|&v| v as u32).collect();
     cqhb_mesh::corr::write_index_list(dir.join("p2p_10.txt"), &gt, IndexBase::Zero)?;
+    let truth: Vec<[u32; 2]> = gt
+        .iter()
+        .enumerate()
+        .map(|(v1, &v0)| [v0, v1 as u32])
+        .collect();
+    cqhb_mesh::corr::write_pairs(dir.join("truth.txt"), &truth, IndexBase::Zero)?;
 
     let t_eigs = Instant::now();
     let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;

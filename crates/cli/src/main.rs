@@ -14,9 +14,11 @@ mod convert;
 mod couple;
 mod demo;
 mod eigs;
+mod eval;
 mod generate;
 mod info;
 mod laplacian;
+mod matching;
 
 use std::process::ExitCode;
 
@@ -49,6 +51,8 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Eigs(a) => eigs::run(a),
         args::Command::Couple(a) => couple::run(a),
         args::Command::Demo(a) => demo::run(a),
+        args::Command::Match(a) => matching::run(a),
+        args::Command::Eval(a) => eval::run(a),
     }
 }
 

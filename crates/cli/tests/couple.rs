@@ -278,3 +278,78 @@ fn couple_cat_and_lion_with_the_markers() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `match` and `eval` on the demo pair (ellipsoid ↔ bumpy sphere with exact
+/// ground truth): both methods give a map; its evaluation by `eval` agrees
+/// with `match --truth`; the coupled method is the more accurate here.
+#[test]
+fn match_and_eval_on_the_demo_pair() {
+    let d = tmp_dir("match");
+    let demo = d.join("demo");
+    assert_eq!(
+        cqhb(&["demo", "--level", "3", "--out", s(&demo), "--quiet"]).code,
+        0
+    );
+    let (m0, m1) = (demo.join("shape_0.off"), demo.join("shape_1.off"));
+    let (corr, truth) = (demo.join("corr.txt"), demo.join("truth.txt"));
+    let mut errors = Vec::new();
+    for method in ["coupled", "laplacian"] {
+        let out = d.join(method);
+        let r = cqhb(&[
+            "match",
+            s(&m0),
+            s(&m1),
+            "--corr",
+            s(&corr),
+            "--method",
+            method,
+            "--truth",
+            s(&truth),
+            "--out",
+            s(&out),
+            "--quiet",
+        ]);
+        assert_eq!(r.code, 0, "{method}: {}", r.stderr);
+        let report = json(&out.join("match.json"));
+        let e = report["evaluation"]["mean_geodesic_error"]
+            .as_f64()
+            .unwrap();
+        let p2p = std::fs::read_to_string(out.join("p2p_21.txt")).unwrap();
+        assert_eq!(p2p.lines().filter(|l| !l.starts_with('#')).count(), 642);
+        assert_eq!(read_npy(&out.join("fmap_12.npy")).0, [20, 20]);
+        let json_out = out.join("eval.json");
+        let r = cqhb(&[
+            "eval",
+            s(&m0),
+            s(&m1),
+            "--p2p",
+            s(&out.join("p2p_21.txt")),
+            "--truth",
+            s(&truth),
+            "--json",
+            s(&json_out),
+        ]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let again = json(&json_out)["mean_geodesic_error"].as_f64().unwrap();
+        assert!((again - e).abs() < 1e-12, "{again} vs {e}");
+        println!("demo pair, {method}: mean geodesic error {e:.4}");
+        errors.push(e);
+    }
+    assert!(errors[0] < 0.2, "{errors:?}");
+    assert!(errors[0] < errors[1], "{errors:?}");
+    // A truth file past the end of a mesh is an input error naming the file.
+    let bad = d.join("bad.txt");
+    std::fs::write(&bad, "0 0\n0 5000\n").unwrap();
+    let r = cqhb(&[
+        "eval",
+        s(&m0),
+        s(&m1),
+        "--p2p",
+        s(&d.join("coupled/p2p_21.txt")),
+        "--truth",
+        s(&bad),
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("bad.txt:2"), "{}", r.stderr);
+    std::fs::remove_dir_all(&d).unwrap();
+}

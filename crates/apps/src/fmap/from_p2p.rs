@@ -1,9 +1,4 @@
-//! Functional maps between two shapes' bases.
-//!
-//! Vocabulary (pyFM's): `p2p_21[i]` is the vertex of shape 1 matched to
-//! vertex `i` of shape 2; it pulls functions back from shape 1 to shape 2,
-//! $(\Pi_{21} f)_i = f_{p2p_{21}[i]}$, so it defines `fmap_12`, the map
-//! of functions on shape 1 to functions on shape 2.
+//! The functional map of a point-to-point map.
 
 use cqhb_laplacian::Mass;
 use faer::{Mat, MatRef};
@@ -51,13 +46,4 @@ pub fn fmap_from_p2p(
     let pulled = Mat::from_fn(n2, phi_1.ncols(), |i, j| phi_1[(p2p_21[i], j)]);
     let projected = mass_times(mass_2, pulled.as_ref());
     Ok(phi_2.transpose() * projected.as_ref())
-}
-
-/// $\lVert\operatorname{off}(C)\rVert_F / \lVert\operatorname{diag}(C)\rVert_F$
-/// of a square functional map: 0 for a diagonal map, the measure of how well
-/// two bases agree under a correspondence. Invariant to the sign of each
-/// basis function. (The same measure as the off/diag ratio of
-/// $\hat\Phi^\top W\hat\Phi$.)
-pub fn off_diagonal_ratio(c: MatRef<'_, f64>) -> f64 {
-    cqhb_joint::diagnostics::matrix_off_diagonal_ratio(c)
 }

@@ -1,0 +1,141 @@
+//! Refinements of a functional map and its point-to-point map: the ICP-like
+//! alternation of Ovsjanikov et al. 2012 and ZoomOut (Melzi et al. 2019).
+
+use cqhb_laplacian::Mass;
+use faer::{Mat, MatRef};
+
+use super::{fmap_from_p2p, p2p_from_fmap};
+use crate::error::AppsError;
+
+/// Parameters of [`icp_refine`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IcpParams {
+    /// Alternations at most. Default 10 (Ovsjanikov et al.'s).
+    pub max_iterations: usize,
+}
+
+impl Default for IcpParams {
+    fn default() -> Self {
+        Self { max_iterations: 10 }
+    }
+}
+
+/// Ovsjanikov et al. 2012 §6.1: alternate `p2p_21` = nearest neighbours of
+/// $\Phi_2$ among the rows of $\Phi_1C^\top$, and $C$ = the orthogonal
+/// matrix nearest $\Phi_2^\top D_2\Pi_{21}\Phi_1$ ($UV^\top$ of its SVD:
+/// near-isometries have orthogonal maps between orthonormal bases), until
+/// the point map stops changing. `fmap_12` is $k\times k$, `phi_1`
+/// $n_1\times k$, `phi_2` $n_2\times k$. Returns the refined map, the
+/// point map and the alternations done.
+///
+/// # Errors
+/// [`AppsError::InvalidParameter`] for a non-square map or mismatched sizes.
+pub fn icp_refine(
+    fmap_12: MatRef<'_, f64>,
+    phi_1: MatRef<'_, f64>,
+    phi_2: MatRef<'_, f64>,
+    mass_2: &Mass,
+    params: &IcpParams,
+) -> Result<(Mat<f64>, Vec<usize>, usize), AppsError> {
+    check(fmap_12, phi_1, phi_2)?;
+    let mut c = fmap_12.to_owned();
+    let mut p2p = p2p_from_fmap(c.as_ref(), phi_1, phi_2);
+    let mut iterations = 0;
+    while iterations < params.max_iterations {
+        let raw = fmap_from_p2p(phi_1, phi_2, mass_2, &p2p)?;
+        let svd = raw.thin_svd().map_err(|_| AppsError::InvalidParameter {
+            name: "functional map",
+            reason: "SVD did not converge in the ICP refinement".into(),
+        })?;
+        c = svd.U() * svd.V().transpose();
+        iterations += 1;
+        let next = p2p_from_fmap(c.as_ref(), phi_1, phi_2);
+        let unchanged = next == p2p;
+        p2p = next;
+        if unchanged {
+            break;
+        }
+    }
+    Ok((c, p2p, iterations))
+}
+
+/// Parameters of [`zoomout`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ZoomOutParams {
+    /// Size of the final map. Default 100 (bounded by the bases' columns).
+    pub k_final: usize,
+    /// Growth of the map per iteration. Default 1 (Melzi et al.'s).
+    pub step: usize,
+}
+
+impl Default for ZoomOutParams {
+    fn default() -> Self {
+        Self {
+            k_final: 100,
+            step: 1,
+        }
+    }
+}
+
+/// ZoomOut (Melzi, Ren, Rodolà, Sharma, Wonka, Ovsjanikov, SIGGRAPH Asia
+/// 2019): from a $k_0\times k_0$ `fmap_12`, alternate the point map from the
+/// current $k\times k$ map and the $(k + s)\times(k + s)$ map of that point
+/// map, up to $k_{final}$ (at most the columns of the bases, which must be
+/// eigenbases ordered by frequency). Returns the final map and `p2p_21`
+/// recovered from it.
+///
+/// # Errors
+/// [`AppsError::InvalidParameter`] for a non-square start, mismatched sizes
+/// or a zero step.
+pub fn zoomout(
+    fmap_12: MatRef<'_, f64>,
+    phi_1: MatRef<'_, f64>,
+    phi_2: MatRef<'_, f64>,
+    mass_2: &Mass,
+    params: &ZoomOutParams,
+) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
+    let k0 = fmap_12.nrows();
+    if fmap_12.ncols() != k0 || k0 > phi_1.ncols() || k0 > phi_2.ncols() || params.step == 0 {
+        return Err(AppsError::InvalidParameter {
+            name: "zoomout",
+            reason: format!(
+                "start map {}×{}, bases with {} and {} columns, step {}",
+                fmap_12.nrows(),
+                fmap_12.ncols(),
+                phi_1.ncols(),
+                phi_2.ncols(),
+                params.step
+            ),
+        });
+    }
+    let k_final = params.k_final.min(phi_1.ncols()).min(phi_2.ncols()).max(k0);
+    let mut c = fmap_12.to_owned();
+    let mut k = k0;
+    while k < k_final {
+        let p2p = p2p_from_fmap(c.as_ref(), phi_1.subcols(0, k), phi_2.subcols(0, k));
+        k = (k + params.step).min(k_final);
+        c = fmap_from_p2p(phi_1.subcols(0, k), phi_2.subcols(0, k), mass_2, &p2p)?;
+    }
+    let p2p = p2p_from_fmap(c.as_ref(), phi_1.subcols(0, k), phi_2.subcols(0, k));
+    Ok((c, p2p))
+}
+
+fn check(
+    c: MatRef<'_, f64>,
+    phi_1: MatRef<'_, f64>,
+    phi_2: MatRef<'_, f64>,
+) -> Result<(), AppsError> {
+    if c.nrows() != c.ncols() || c.ncols() != phi_1.ncols() || c.nrows() != phi_2.ncols() {
+        return Err(AppsError::InvalidParameter {
+            name: "functional map",
+            reason: format!(
+                "map {}×{} with bases of {} and {} columns (square and equal needed)",
+                c.nrows(),
+                c.ncols(),
+                phi_1.ncols(),
+                phi_2.ncols()
+            ),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,33 @@
+//! Geodesic distances on meshes, for evaluating correspondences: the heat
+//! method ([`HeatGeodesics`]) and the geodesic diameter.
+
+mod heat;
+
+pub use heat::{HeatGeodesics, HeatParams};
+
+use crate::error::AppsError;
+
+/// An estimate of the geodesic diameter $\max_{x,y} d(x, y)$ by repeated
+/// double sweeps: from vertex 0 to its farthest vertex $a$, from $a$ to its
+/// farthest $b$, and so on while the distance grows (at most `sweeps`
+/// sweeps). A lower bound, exact on many shapes, within a few percent on
+/// the others (it is how the field normalizes errors "by the diameter").
+///
+/// # Errors
+/// From [`HeatGeodesics::distances`].
+pub fn geodesic_diameter(geo: &HeatGeodesics, sweeps: usize) -> Result<f64, AppsError> {
+    let mut from = 0usize;
+    let mut best = 0.0f64;
+    for _ in 0..sweeps.max(1) {
+        let d = geo.distances(&[from])?;
+        let (far, dist) = (0..d.nrows())
+            .map(|v| (v, d[(v, 0)]))
+            .fold((from, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
+        if dist <= best {
+            break;
+        }
+        best = dist;
+        from = far;
+    }
+    Ok(best)
+}

@@ -1,0 +1,270 @@
+//! Functional correspondence between two shapes from a few corresponding
+//! points (the paper's §5.1, Fig. 7): the standard functional map (eq. 18)
+//! in the Laplacian eigenbases, or the diagonal map (eq. 19) in coupled
+//! bases; point-to-point recovery and refinement.
+
+use std::time::Instant;
+
+use cqhb_joint::CoupleParams;
+use faer::{Mat, MatRef};
+
+use crate::basis::{SpectralBasis, mass_times};
+use crate::couple::{Correspondence, couple_bases};
+use crate::descriptors::{hks_default_times, landmark_heat_kernels};
+use crate::error::AppsError;
+use crate::fmap::{
+    FmapParams, IcpParams, ZoomOutParams, fmap_from_p2p, icp_refine, p2p_from_fmap,
+    solve_diagonal_fmap, solve_fmap, zoomout,
+};
+
+/// Which bases and which functional-map problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MatchMethod {
+    /// The paper's: couple the bases with the correspondences, then eq. 19
+    /// (diagonal $C$) in the coupled bases.
+    #[default]
+    Coupled,
+    /// The standard functional map (Ovsjanikov et al. 2012): eq. 18 in the
+    /// first $k$ Laplacian eigenfunctions with Laplacian commutativity.
+    Laplacian,
+}
+
+/// Refinement of the point-to-point map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Refine {
+    /// None: nearest neighbours in the spectral embedding of $C$.
+    #[default]
+    None,
+    /// The ICP-like alternation of Ovsjanikov et al. in the same bases.
+    Icp,
+    /// ZoomOut in the Laplacian eigenbases, from the $k\times k$ map of the
+    /// first point map up to [`MatchParams::zoomout`]`.k_final`.
+    ZoomOut,
+}
+
+/// Parameters of [`match_shapes`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatchParams {
+    /// Default [`MatchMethod::Coupled`].
+    pub method: MatchMethod,
+    /// Default [`Refine::None`].
+    pub refine: Refine,
+    /// Size $k$ of the map (coupled functions, or eigenfunctions). Default 20
+    /// (the paper's Fig. 7).
+    pub k: usize,
+    /// Coupling (with `couple.k` overwritten by `k`); default
+    /// [`CoupleParams::new`].
+    pub couple: CoupleParams,
+    /// Eq. 18's regularization (Laplacian method).
+    pub fmap: FmapParams,
+    /// Number of heat-kernel scales per landmark descriptor. Default 3,
+    /// log-spaced over the middle of the HKS range
+    /// ([`hks_default_times`]).
+    pub landmark_scales: usize,
+    /// Default 10 alternations.
+    pub icp: IcpParams,
+    /// Default `k_final` = 60 (needs that many eigenpairs), step 1.
+    pub zoomout: ZoomOutParams,
+}
+
+impl Default for MatchParams {
+    fn default() -> Self {
+        Self {
+            method: MatchMethod::default(),
+            refine: Refine::default(),
+            k: 20,
+            couple: CoupleParams::new(20),
+            fmap: FmapParams::default(),
+            landmark_scales: 3,
+            icp: IcpParams::default(),
+            zoomout: ZoomOutParams {
+                k_final: 60,
+                step: 1,
+            },
+        }
+    }
+}
+
+/// The result of [`match_shapes`].
+#[derive(Debug, Clone)]
+pub struct Match {
+    /// For each vertex of shape 2 its vertex on shape 1.
+    pub p2p_21: Vec<usize>,
+    /// The final `fmap_12` (in the bases the refinement ended in).
+    pub fmap_12: Mat<f64>,
+    /// The map before refinement ($k\times k$).
+    pub initial_fmap_12: Mat<f64>,
+    /// Coupled bases when [`MatchMethod::Coupled`] was used.
+    pub coupled: Option<crate::couple::CoupledBases>,
+    /// ICP alternations done (0 without ICP).
+    pub icp_iterations: usize,
+    /// Seconds: coupling, functional map, point map and refinement.
+    pub seconds: MatchSeconds,
+}
+
+/// Timings of [`match_shapes`] (eigensolves excluded: the bases come in).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct MatchSeconds {
+    /// Joint diagonalization (0 for the Laplacian method).
+    pub couple: f64,
+    /// Descriptors and the functional map.
+    pub fmap: f64,
+    /// Point map and refinement.
+    pub refine: f64,
+}
+
+/// Landmark heat kernels of `basis` at `points`, normalized to unit
+/// $D$-norm per column, projected on `phi` ($D$-orthonormal): $\Phi^\top D F$.
+fn landmark_coefficients(
+    basis: &SpectralBasis,
+    phi: MatRef<'_, f64>,
+    points: &[usize],
+    times: &[f64],
+) -> Mat<f64> {
+    let mut f = landmark_heat_kernels(basis.values(), basis.vectors(), points, times);
+    let df = mass_times(&basis.laplacian.mass, f.as_ref());
+    for c in 0..f.ncols() {
+        let norm: f64 = (0..f.nrows())
+            .map(|i| f[(i, c)] * df[(i, c)])
+            .sum::<f64>()
+            .sqrt();
+        if norm > 0.0 {
+            for i in 0..f.nrows() {
+                f[(i, c)] /= norm;
+            }
+        }
+    }
+    phi.transpose() * mass_times(&basis.laplacian.mass, f.as_ref()).as_ref()
+}
+
+/// Matches shape 2 to shape 1 from `pairs` (`[vertex of 1, vertex of 2]`):
+/// returns `p2p_21` and `fmap_12`.
+///
+/// The correspondences are used twice, as the paper does: to couple the
+/// bases (coupled method only) and as landmark descriptors (heat kernels
+/// around each point at [`MatchParams::landmark_scales`] scales; the times
+/// are taken from shape 1's spectrum and used on both shapes, so the
+/// descriptors stay comparable across scale only for shapes of similar
+/// size — normalize the meshes' areas first otherwise).
+///
+/// # Errors
+/// [`AppsError::InvalidParameter`] when $k$ exceeds the eigenpairs
+/// available (or ZoomOut's `k_final` does), errors of the coupling and of
+/// the functional-map solve.
+pub fn match_shapes(
+    b1: &SpectralBasis,
+    b2: &SpectralBasis,
+    pairs: &[[u32; 2]],
+    params: &MatchParams,
+) -> Result<Match, AppsError> {
+    let k = params.k;
+    if k == 0 || k > b1.k_prime() || k > b2.k_prime() {
+        return Err(AppsError::InvalidParameter {
+            name: "k",
+            reason: format!(
+                "k = {k} with {} and {} eigenpairs",
+                b1.k_prime(),
+                b2.k_prime()
+            ),
+        });
+    }
+    let corr = Correspondence {
+        source: 0,
+        target: 1,
+        pairs: pairs.to_vec(),
+    };
+    let t0 = Instant::now();
+    let coupled = match params.method {
+        MatchMethod::Coupled => {
+            let mut cp = params.couple;
+            cp.k = k;
+            Some(couple_bases(
+                &[b1, b2],
+                std::slice::from_ref(&corr),
+                &cp,
+                true,
+            )?)
+        }
+        MatchMethod::Laplacian => None,
+    };
+    let couple_seconds = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
+        Some(c) => (c.bases[0].as_ref(), c.bases[1].as_ref()),
+        None => (b1.vectors().subcols(0, k), b2.vectors().subcols(0, k)),
+    };
+    let all_times = hks_default_times(b1.values(), params.landmark_scales + 2);
+    let times = &all_times[1..all_times.len() - 1];
+    let p1: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();
+    let p2: Vec<usize> = pairs.iter().map(|p| p[1] as usize).collect();
+    for (points, basis, shape) in [(&p1, b1, 0), (&p2, b2, 1)] {
+        if let Some((r, &v)) = points.iter().enumerate().find(|(_, v)| **v >= basis.n()) {
+            return Err(AppsError::VertexOutOfRange {
+                coupling: 0,
+                pair: r,
+                shape,
+                vertex: v,
+                n_vertices: basis.n(),
+            });
+        }
+    }
+    let a = landmark_coefficients(b1, phi_1, &p1, times);
+    let b = landmark_coefficients(b2, phi_2, &p2, times);
+    let initial = match params.method {
+        MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
+        MatchMethod::Laplacian => solve_fmap(
+            a.as_ref(),
+            b.as_ref(),
+            &b1.values()[..k],
+            &b2.values()[..k],
+            &[],
+            &params.fmap,
+        )?,
+    };
+    let fmap_seconds = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
+    let mass_2 = &b2.laplacian.mass;
+    let (fmap_12, p2p_21, icp_iterations) = match params.refine {
+        Refine::None => {
+            let p2p = p2p_from_fmap(initial.as_ref(), phi_1, phi_2);
+            (initial.clone(), p2p, 0)
+        }
+        Refine::Icp => icp_refine(initial.as_ref(), phi_1, phi_2, mass_2, &params.icp)?,
+        Refine::ZoomOut => {
+            let kf = params.zoomout.k_final;
+            if kf > b1.k_prime() || kf > b2.k_prime() {
+                return Err(AppsError::InvalidParameter {
+                    name: "zoomout.k_final",
+                    reason: format!("{kf} with {} and {} eigenpairs", b1.k_prime(), b2.k_prime()),
+                });
+            }
+            let p2p = p2p_from_fmap(initial.as_ref(), phi_1, phi_2);
+            let start = fmap_from_p2p(
+                b1.vectors().subcols(0, k),
+                b2.vectors().subcols(0, k),
+                mass_2,
+                &p2p,
+            )?;
+            let (c, p2p) = zoomout(
+                start.as_ref(),
+                b1.vectors(),
+                b2.vectors(),
+                mass_2,
+                &params.zoomout,
+            )?;
+            (c, p2p, 0)
+        }
+    };
+    Ok(Match {
+        p2p_21,
+        fmap_12,
+        initial_fmap_12: initial,
+        coupled,
+        icp_iterations,
+        seconds: MatchSeconds {
+            couple: couple_seconds,
+            fmap: fmap_seconds,
+            refine: t2.elapsed().as_secs_f64(),
+        },
+    })
+}

@@ -1,0 +1,221 @@
+//! Functional maps, point maps, refinement and evaluation against known
+//! truth: exact recovery of planted maps, brute-force nearest neighbours, a
+//! mesh against a vertex-permuted copy of itself, zero error for the truth.
+
+#![allow(clippy::unwrap_used)]
+
+use cqhb_apps::demo::demo_pair;
+use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
+use cqhb_apps::fmap::{
+    FmapParams, multiplication_operator, nearest_neighbors, solve_diagonal_fmap, solve_fmap,
+};
+use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::sample::farthest_points;
+use cqhb_apps::{BasisParams, SpectralBasis};
+use cqhb_mesh::TriMesh;
+use cqhb_mesh::synthetic::Rng;
+use faer::Mat;
+use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
+
+fn gaussian(rng: &mut Rng, r: usize, c: usize) -> Mat<f64> {
+    Mat::from_fn(r, c, |_, _| rng.normal())
+}
+
+fn max_diff(a: &Mat<f64>, b: &Mat<f64>) -> f64 {
+    let mut m: f64 = 0.0;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            m = m.max((a[(i, j)] - b[(i, j)]).abs());
+        }
+    }
+    m
+}
+
+#[test]
+fn eq18_recovers_a_planted_map_with_and_without_descriptor_commutativity() {
+    let mut rng = Rng::new(7);
+    let (k, p) = (6, 15);
+    // an orthogonal C (so that Y = C X Cᵀ commutes exactly)
+    let c_true = gaussian(&mut rng, k, k)
+        .thin_svd()
+        .map(|s| s.U() * s.V().transpose())
+        .unwrap();
+    let a = gaussian(&mut rng, k, p);
+    let b = &c_true * &a;
+    let evals: Vec<f64> = (0..k).map(|i| i as f64).collect();
+    let none = FmapParams {
+        laplacian_commutativity: 0.0,
+        descriptor_commutativity: 0.0,
+    };
+    let c = solve_fmap(a.as_ref(), b.as_ref(), &evals, &evals, &[], &none).unwrap();
+    assert!(max_diff(&c, &c_true) < 1e-10);
+    let ops: Vec<(Mat<f64>, Mat<f64>)> = (0..3)
+        .map(|_| {
+            let g = gaussian(&mut rng, k, k);
+            let x = &g + g.transpose();
+            let y = &c_true * &x * c_true.transpose();
+            (x, y)
+        })
+        .collect();
+    let with = FmapParams {
+        laplacian_commutativity: 0.0,
+        descriptor_commutativity: 1.0,
+    };
+    let c = solve_fmap(a.as_ref(), b.as_ref(), &evals, &evals, &ops, &with).unwrap();
+    assert!(max_diff(&c, &c_true) < 1e-9);
+    // Too few functions and no regularization: an error, not garbage.
+    let short = a.subcols(0, 3).to_owned();
+    let bs = &c_true * &short;
+    assert!(solve_fmap(short.as_ref(), bs.as_ref(), &evals, &evals, &[], &none).is_err());
+    // Laplacian commutativity alone determines a diagonal map for distinct eigenvalues.
+    let reg = FmapParams::default();
+    assert!(solve_fmap(short.as_ref(), bs.as_ref(), &evals, &evals, &[], &reg).is_ok());
+}
+
+#[test]
+fn eq19_recovers_a_planted_diagonal_map() {
+    let mut rng = Rng::new(3);
+    let a = gaussian(&mut rng, 5, 9);
+    let d = [1.0, -1.0, 0.5, 2.0, -0.25];
+    let b = Mat::from_fn(5, 9, |i, j| d[i] * a[(i, j)]);
+    let c = solve_diagonal_fmap(a.as_ref(), b.as_ref()).unwrap();
+    for i in 0..5 {
+        assert!((c[(i, i)] - d[i]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn multiplication_by_one_is_the_identity() {
+    let mesh = cqhb_mesh::synthetic::ellipsoid(2, [1.0, 0.9, 0.8]).unwrap();
+    let b = SpectralBasis::compute(&mesh, &BasisParams::new(8), 0).unwrap();
+    let mass = b.laplacian.mass.lumped();
+    let x = multiplication_operator(b.vectors(), &mass, &vec![1.0; b.n()]);
+    assert!(max_diff(&x, &Mat::identity(8, 8)) < 1e-10);
+}
+
+fn nn_config() -> ProptestConfig {
+    ProptestConfig {
+        rng_seed: RngSeed::Fixed(0x005e_ed0f_2013),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/matching.txt",
+        ))),
+        ..ProptestConfig::with_cases(48)
+    }
+}
+
+proptest! {
+    #![proptest_config(nn_config())]
+    /// The blocked product-based search agrees with a naive scan (up to ties
+    /// within rounding).
+    #[test]
+    fn nearest_neighbors_match_a_naive_scan(seed in 0u64..1000, n in 1usize..700, m in 1usize..600, d in 1usize..8) {
+        let mut rng = Rng::new(seed);
+        let points = gaussian(&mut rng, n, d);
+        let queries = gaussian(&mut rng, m, d);
+        let got = nearest_neighbors(points.as_ref(), queries.as_ref());
+        let dist = |q: usize, p: usize| (0..d).map(|c| (queries[(q, c)] - points[(p, c)]).powi(2)).sum::<f64>();
+        for (q, &g) in got.iter().enumerate() {
+            let best = (0..n).map(|p| dist(q, p)).fold(f64::INFINITY, f64::min);
+            prop_assert!(dist(q, g) <= best + 1e-9, "query {}", q);
+        }
+    }
+}
+
+/// Shape 1 of the demo and a vertex-permuted copy: (mesh, copy, p2p: vertex
+/// of the copy → vertex of the mesh).
+fn permuted_pair() -> (TriMesh, TriMesh, Vec<usize>) {
+    let pair = demo_pair(3).unwrap();
+    let m = pair.meshes[1].clone();
+    let copy_positions: Vec<[f64; 3]> = pair.p2p_01.iter().map(|&v| m.positions()[v]).collect();
+    let copy_triangles: Vec<[u32; 3]> = m
+        .triangles()
+        .iter()
+        .map(|t| t.map(|v| pair.p2p_10[v as usize] as u32))
+        .collect();
+    let copy = TriMesh::new(copy_positions, copy_triangles).unwrap();
+    (m, copy, pair.p2p_01)
+}
+
+#[test]
+fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
+    let (m1, m2, truth_21) = permuted_pair();
+    let p = BasisParams::new(60);
+    let (b1, b2) = (
+        SpectralBasis::compute(&m1, &p, 0).unwrap(),
+        SpectralBasis::compute(&m2, &p, 1).unwrap(),
+    );
+    let all: Vec<usize> = (0..m2.n_vertices()).collect();
+    let pairs: Vec<[u32; 2]> = farthest_points(m2.positions(), &all, 0, 25)
+        .into_iter()
+        .map(|v| [truth_21[v] as u32, v as u32])
+        .collect();
+    let geo = HeatGeodesics::new(&m1, &b1.laplacian, &HeatParams::default()).unwrap();
+    let area = b1.laplacian.mass.total();
+    let truth: Vec<[u32; 2]> = (0..m2.n_vertices())
+        .step_by(7)
+        .map(|v| [truth_21[v] as u32, v as u32])
+        .collect();
+    for method in [MatchMethod::Coupled, MatchMethod::Laplacian] {
+        for refine in [Refine::None, Refine::Icp, Refine::ZoomOut] {
+            let params = MatchParams {
+                method,
+                refine,
+                ..MatchParams::default()
+            };
+            let m = match_shapes(&b1, &b2, &pairs, &params).unwrap();
+            let errors = geodesic_errors(&geo, area, &m.p2p_21, &truth).unwrap();
+            let exact = m
+                .p2p_21
+                .iter()
+                .zip(&truth_21)
+                .filter(|(a, b)| a == b)
+                .count();
+            println!(
+                "{method:?} {refine:?}: mean error {:.2e}, {exact}/{} vertices exact",
+                mean(&errors),
+                m2.n_vertices()
+            );
+            assert!(
+                mean(&errors) < 0.01,
+                "{method:?} {refine:?}: {}",
+                mean(&errors)
+            );
+        }
+    }
+}
+
+#[test]
+fn the_true_map_has_zero_error_and_the_curve_is_monotone() {
+    let (m1, _, _) = permuted_pair();
+    let (lap, _) = cqhb_laplacian::assemble(&m1, &cqhb_laplacian::Params::default()).unwrap();
+    let geo = HeatGeodesics::new(&m1, &lap, &HeatParams::default()).unwrap();
+    let id: Vec<usize> = (0..m1.n_vertices()).collect();
+    let truth: Vec<[u32; 2]> = (0..m1.n_vertices() as u32)
+        .step_by(5)
+        .map(|v| [v, v])
+        .collect();
+    let e = geodesic_errors(&geo, lap.mass.total(), &id, &truth).unwrap();
+    assert!(e.iter().all(|x| *x == 0.0));
+    // A map shifted to a neighbour has small positive errors.
+    let mut shifted = id.clone();
+    for t in m1.triangles() {
+        for c in 0..3 {
+            shifted[t[c] as usize] = t[(c + 1) % 3] as usize;
+        }
+    }
+    let edge = 2.0 * (std::f64::consts::PI / m1.n_triangles() as f64).sqrt(); // ~ edge / √area scale
+    let e = geodesic_errors(&geo, lap.mass.total(), &shifted, &truth).unwrap();
+    let t = thresholds(0.25, 26);
+    let curve = cumulative_curve(&e, &t);
+    assert!(curve.windows(2).all(|w| w[0] <= w[1]));
+    assert_eq!(*curve.last().unwrap(), 1.0);
+    assert!(
+        e.iter().all(|x| *x > 0.0 && *x < 2.0 * edge),
+        "{:?}",
+        &e[..5]
+    );
+    // Out-of-range truth is an error naming the pair.
+    assert!(geodesic_errors(&geo, lap.mass.total(), &id, &[[0, 99_999]]).is_err());
+}

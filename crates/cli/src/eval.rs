@@ -1,0 +1,67 @@
+//! `cqhb eval`: geodesic error of a point-to-point map against ground truth.
+
+use anyhow::Result;
+use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
+use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
+use cqhb_mesh::TriMesh;
+use cqhb_mesh::corr::IndexBase;
+use serde_json::{Value, json};
+
+use crate::args::EvalArgs;
+use crate::couple::read_pairs_spec;
+
+/// Largest threshold of the cumulative curve (fraction of √area).
+const CURVE_MAX: f64 = 0.25;
+/// Points of the cumulative curve.
+const CURVE_POINTS: usize = 51;
+
+/// Evaluates `p2p_21` against `truth` (`[vertex of 1, vertex of 2]`) on
+/// `mesh_1`: mean error, curve and the number of points, as JSON.
+pub fn evaluate(mesh_1: &TriMesh, p2p_21: &[usize], truth: &[[u32; 2]]) -> Result<Value> {
+    let (lap, _) = cqhb_laplacian::assemble(mesh_1, &cqhb_laplacian::Params::default())?;
+    let geo = HeatGeodesics::new(mesh_1, &lap, &HeatParams::default())?;
+    let area = lap.mass.total();
+    let errors = geodesic_errors(&geo, area, p2p_21, truth)?;
+    let t = thresholds(CURVE_MAX, CURVE_POINTS);
+    Ok(json!({
+        "points": errors.len(),
+        "mean_geodesic_error": mean(&errors),
+        "normalization": "geodesic distance on mesh 1 (heat method) / sqrt(area of mesh 1)",
+        "curve": { "thresholds": t, "fraction": cumulative_curve(&errors, &t) },
+    }))
+}
+
+pub fn run(args: EvalArgs) -> Result<()> {
+    let base = if args.one_based {
+        IndexBase::One
+    } else {
+        IndexBase::Zero
+    };
+    let m1 = (
+        args.mesh_1.display().to_string(),
+        cqhb_mesh::read_path(&args.mesh_1, args.format)?,
+    );
+    let m2 = (
+        args.mesh_2.display().to_string(),
+        cqhb_mesh::read_path(&args.mesh_2, args.format)?,
+    );
+    let p2p: Vec<usize> =
+        cqhb_mesh::corr::read_dense_map(&args.p2p, base, m2.1.n_vertices(), m1.1.n_vertices())?
+            .into_iter()
+            .map(|v| v as usize)
+            .collect();
+    let truth = read_pairs_spec(&args.truth, base, [&m1, &m2])?;
+    let report = evaluate(&m1.1, &p2p, &truth)?;
+    println!(
+        "mean geodesic error {:.4} (× √area of {}) over {} points",
+        report["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
+        m1.0,
+        truth.len()
+    );
+    if let Some(path) = &args.json {
+        let mut bytes = serde_json::to_vec_pretty(&report)?;
+        bytes.push(b'\n');
+        cqhb_mesh::io::write_atomic(path, &bytes)?;
+    }
+    Ok(())
+}

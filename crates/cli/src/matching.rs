@@ -1,0 +1,151 @@
+//! `cqhb match`: point-to-point correspondence MESH_2 → MESH_1 from a few
+//! corresponding points ([`cqhb_apps::matching`]).
+//!
+//! Writes `p2p_21.txt` (line i: the 0-based vertex of MESH_1 matched to
+//! vertex i of MESH_2), `fmap_12.npy` (the final functional map, float64)
+//! and `match.json` (parameters, timings, the map's off/diag ratio, and the
+//! evaluation when `--truth` is given).
+
+use std::time::Instant;
+
+use anyhow::Result;
+use cqhb_apps::SpectralBasis;
+use cqhb_apps::fmap::off_diagonal_ratio;
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_mesh::TriMesh;
+use cqhb_mesh::corr::IndexBase;
+use serde_json::json;
+
+use crate::args::{MatchArgs, MethodArg, RefineArg};
+use crate::couple::{compute_bases, read_pairs_spec, subsample, validate_options};
+use crate::input_error;
+
+pub fn run(args: MatchArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let base = if args.one_based {
+        IndexBase::One
+    } else {
+        IndexBase::Zero
+    };
+    let m1 = (
+        args.mesh_1.display().to_string(),
+        cqhb_mesh::read_path(&args.mesh_1, args.format)?,
+    );
+    let m2 = (
+        args.mesh_2.display().to_string(),
+        cqhb_mesh::read_path(&args.mesh_2, args.format)?,
+    );
+    let refs: Vec<(String, &TriMesh)> = vec![(m1.0.clone(), &m1.1), (m2.0.clone(), &m2.1)];
+    let mut opts = validate_options(&args.options, &refs)?;
+    let refine = match args.refine {
+        RefineArg::None => Refine::None,
+        RefineArg::Icp => Refine::Icp,
+        RefineArg::Zoomout => Refine::ZoomOut,
+    };
+    if matches!(refine, Refine::ZoomOut) {
+        if args.zoomout_k < opts.couple.k {
+            return Err(input_error!(
+                "--zoomout-k {} is below --k {}",
+                args.zoomout_k,
+                opts.couple.k
+            ));
+        }
+        opts.basis.eigs.k = opts.basis.eigs.k.max(args.zoomout_k);
+        for (name, m) in &refs {
+            if m.n_vertices() < opts.basis.eigs.k {
+                return Err(input_error!(
+                    "{name}: has {} vertices, fewer than the {} eigenpairs needed",
+                    m.n_vertices(),
+                    opts.basis.eigs.k
+                ));
+            }
+        }
+    }
+    let mut pairs = read_pairs_spec(&args.corr, base, [&m1, &m2])?;
+    if let Some(l) = args.sample {
+        pairs = subsample(&pairs, &m1.1, l);
+    }
+    if pairs.is_empty() {
+        return Err(input_error!("--corr {:?}: no correspondences", args.corr));
+    }
+    let truth = match &args.truth {
+        Some(spec) => Some(read_pairs_spec(spec, base, [&m1, &m2])?),
+        None => None,
+    };
+    let t_eigs = Instant::now();
+    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let eigensolve = t_eigs.elapsed().as_secs_f64();
+    let params = MatchParams {
+        method: match args.method {
+            MethodArg::Coupled => MatchMethod::Coupled,
+            MethodArg::Laplacian => MatchMethod::Laplacian,
+        },
+        refine,
+        k: opts.couple.k,
+        couple: opts.couple,
+        zoomout: cqhb_apps::fmap::ZoomOutParams {
+            k_final: args.zoomout_k,
+            step: 1,
+        },
+        ..MatchParams::default()
+    };
+    let basis_refs: [&SpectralBasis; 2] = [&bases[0], &bases[1]];
+    let m = match_shapes(basis_refs[0], basis_refs[1], &pairs, &params)?;
+    let evaluation = match &truth {
+        Some(t) => Some(crate::eval::evaluate(&m1.1, &m.p2p_21, t)?),
+        None => None,
+    };
+    std::fs::create_dir_all(&args.out)?;
+    let p2p: Vec<u32> = m.p2p_21.iter().map(|&v| v as u32).collect();
+    cqhb_mesh::corr::write_index_list(args.out.join("p2p_21.txt"), &p2p, IndexBase::Zero)?;
+    cqhb_mesh::io::write_atomic(
+        &args.out.join("fmap_12.npy"),
+        &cqhb_lanczos::npy::encode_matrix(m.fmap_12.as_ref()),
+    )?;
+    let report = json!({
+        "parameters": {
+            "method": format!("{:?}", params.method).to_lowercase(),
+            "refine": format!("{:?}", params.refine).to_lowercase(),
+            "k": params.k,
+            "k_prime": opts.basis.eigs.k,
+            "mu": opts.couple.mu,
+            "points": pairs.len(),
+            "one_based": args.one_based,
+        },
+        "meshes": [
+            { "path": m1.0, "vertices": m1.1.n_vertices() },
+            { "path": m2.0, "vertices": m2.1.n_vertices() },
+        ],
+        "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
+        "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
+        "coupling_converged": m.coupled.as_ref().map(|c| c.converged),
+        "icp_iterations": m.icp_iterations,
+        "evaluation": evaluation,
+        "timings_s": {
+            "eigensolve": eigensolve,
+            "couple": m.seconds.couple,
+            "fmap": m.seconds.fmap,
+            "refine": m.seconds.refine,
+            "total": t0.elapsed().as_secs_f64(),
+        },
+    });
+    let mut bytes = serde_json::to_vec_pretty(&report)?;
+    bytes.push(b'\n');
+    cqhb_mesh::io::write_atomic(&args.out.join("match.json"), &bytes)?;
+    match &evaluation {
+        Some(e) => println!(
+            "matched {} vertices; mean geodesic error {:.4} (× √area) over {} truth points; {:.2} s",
+            m.p2p_21.len(),
+            e["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
+            e["points"],
+            t0.elapsed().as_secs_f64()
+        ),
+        None => println!(
+            "matched {} vertices in {:.2} s; outputs in {}",
+            m.p2p_21.len(),
+            t0.elapsed().as_secs_f64(),
+            args.out.display()
+        ),
+    }
+    Ok(())
+}
