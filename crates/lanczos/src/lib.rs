@@ -16,7 +16,13 @@
 //! - **Block Krylov–Schur** (block Lanczos with thick restart), full
 //!   $B$-reorthogonalization by BLAS-3 classical Gram–Schmidt (repeated
 //!   until a pass removes little) and SVQB with rank-deficiency handling,
-//!   locking of converged pairs. Blocks find all copies of a repeated
+//!   locking of converged pairs. A Gram–Schmidt update is skipped for a
+//!   segment of the basis whose coefficients are all below $10^{-12}$
+//!   relative (measured: after the local pass the active basis is
+//!   orthogonal to $10^{-15}$–$10^{-12}$, the locked vectors only to
+//!   $10^{-9}$, so the update runs mostly against the locked vectors;
+//!   $\Phi^\top B \Phi = I$ to $8 \cdot 10^{-13}$ on the 40,962-vertex
+//!   icosphere). [`Info::profile`] reports where the time went. Blocks find all copies of a repeated
 //!   eigenvalue up to the block size; more are caught by the inertia check.
 //! - **Convergence** is declared on the true residual, as the normwise
 //!   backward error

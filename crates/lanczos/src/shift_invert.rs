@@ -315,6 +315,15 @@ impl Factorization {
 
     /// `rhs` ← $(A - \sigma B)^{-1}$ `rhs`, all columns at once.
     ///
+    /// faer's column-major supernodal solve. A hand-written row-major one
+    /// (right-hand sides gathered into contiguous rows, four columns of $L$
+    /// per sweep, AVX2 through faer's `pulp` dispatch) was measured on the
+    /// 40,962-vertex icosphere and not kept: CPU time per solve 19 ms
+    /// against 23 ms for 8 right-hand sides, 31 against 32 ms for 16,
+    /// 46 against 43 ms for 24 (`examples/solve_rhs.rs`). Most of the 11,442
+    /// supernodes have 1–3 columns, and both variants reach only about
+    /// 5 GFLOP/s.
+    ///
     /// # Panics
     /// If `rhs.nrows()` is not $n$.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
