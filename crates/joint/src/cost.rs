@@ -28,6 +28,41 @@ pub trait Cost {
         false
     }
 
+    /// [`Cost::precondition`] applied to several vectors at once, each
+    /// stored *flat*: the factors one after another, each column-major (a
+    /// cost can then read its preconditioner's data once for all of them).
+    /// Returns whether there is a preconditioner. The default copies each
+    /// vector into matrices of the shapes of `x` and calls
+    /// [`Cost::precondition`].
+    fn precondition_flat(&self, x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {
+        let mut mats: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
+        let mut any = true;
+        for v in vectors.iter_mut() {
+            let mut offset = 0;
+            for m in &mut mats {
+                for j in 0..m.ncols() {
+                    let n = m.nrows();
+                    m.col_as_slice_mut(j)
+                        .copy_from_slice(&v[offset..offset + n]);
+                    offset += n;
+                }
+            }
+            if !self.precondition(x, &mut mats) {
+                any = false;
+                break;
+            }
+            let mut offset = 0;
+            for m in &mats {
+                for j in 0..m.ncols() {
+                    let n = m.nrows();
+                    v[offset..offset + n].copy_from_slice(m.col_as_slice(j));
+                    offset += n;
+                }
+            }
+        }
+        any
+    }
+
     /// Writes the **Euclidean** Hessian-vector product
     /// $\nabla^2 f(X)[\xi]$ (the directional derivative of the Euclidean
     /// gradient along `xi`) into `out` (overwritten, the shapes of `x`) and
@@ -53,6 +88,10 @@ impl<C: Cost + ?Sized> Cost for &C {
 
     fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
         (**self).precondition(x, xi)
+    }
+
+    fn precondition_flat(&self, x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {
+        (**self).precondition_flat(x, vectors)
     }
 
     fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {

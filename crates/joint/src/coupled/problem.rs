@@ -320,6 +320,44 @@ impl Cost for CoupledProblem {
         true
     }
 
+    fn precondition_flat(&self, _x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {
+        let Some(p) = &self.preconditioner else {
+            return false;
+        };
+        let n = p.offsets[p.offsets.len() - 1];
+        let r = vectors.len();
+        // Column j of every factor of every vector, stacked: n × r.
+        let mut rhs = Mat::<f64>::zeros(n, r);
+        let mut out = Mat::<f64>::zeros(n, r);
+        for (j, inv) in p.inverses.iter().enumerate() {
+            for (c, v) in vectors.iter().enumerate() {
+                let col = rhs.col_as_slice_mut(c);
+                for s in 0..p.offsets.len() - 1 {
+                    let rows = p.offsets[s + 1] - p.offsets[s];
+                    let base = p.offsets[s] * self.k + j * rows;
+                    col[p.offsets[s]..p.offsets[s + 1]].copy_from_slice(&v[base..base + rows]);
+                }
+            }
+            faer::linalg::matmul::matmul(
+                out.as_mut(),
+                faer::Accum::Replace,
+                inv.as_ref(),
+                rhs.as_ref(),
+                1.0,
+                faer::Par::Seq,
+            );
+            for (c, v) in vectors.iter_mut().enumerate() {
+                let col = out.col_as_slice(c);
+                for s in 0..p.offsets.len() - 1 {
+                    let rows = p.offsets[s + 1] - p.offsets[s];
+                    let base = p.offsets[s] * self.k + j * rows;
+                    v[base..base + rows].copy_from_slice(&col[p.offsets[s]..p.offsets[s + 1]]);
+                }
+            }
+        }
+        true
+    }
+
     fn precondition(&self, _x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
         let Some(p) = &self.preconditioner else {
             return false;

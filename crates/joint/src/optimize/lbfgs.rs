@@ -5,24 +5,85 @@ use std::time::Instant;
 
 use faer::Mat;
 
-use super::line_search::Search;
+use super::flat::{self, Layout, Scratch};
+use super::line_search::{Point, Search, Work};
 use super::{Info, Method, OptimizeError, Params, StopReason};
 use crate::Cost;
 use crate::manifold::StiefelProduct;
+
+/// A stored curvature pair (flat vectors), kept in the tangent space of
+/// the iterate where it was formed (or transported, with
+/// [`Params::transport_memory`]).
+#[derive(Debug)]
+struct Pair {
+    s: Vec<f64>,
+    y: Vec<f64>,
+    rho: f64,
+    /// $\langle s, y\rangle / \langle y, P y\rangle$, the scale of the
+    /// initial inverse Hessian; computed when the pair is first used.
+    gamma: Option<f64>,
+}
+
+/// The L-BFGS memory: pairs oldest first, and a pool of spare buffers so
+/// that no iteration allocates.
+#[derive(Debug)]
+struct Memory {
+    pairs: VecDeque<Pair>,
+    spare: Vec<Pair>,
+    capacity: usize,
+    /// Scratch for $P y$.
+    py: Vec<f64>,
+}
+
+impl Memory {
+    fn new(capacity: usize, layout: &Layout) -> Self {
+        // One spare more than the capacity: the newest pair is formed before the oldest is dropped.
+        let spare = (0..capacity + 1)
+            .map(|_| Pair {
+                s: layout.zeros(),
+                y: layout.zeros(),
+                rho: 0.0,
+                gamma: None,
+            })
+            .collect();
+        Self {
+            pairs: VecDeque::with_capacity(capacity + 1),
+            spare,
+            capacity,
+            py: layout.zeros(),
+        }
+    }
+
+    fn clear(&mut self) {
+        self.spare.extend(self.pairs.drain(..));
+    }
+
+    fn take(&mut self) -> Pair {
+        match self.spare.pop() {
+            Some(p) => p,
+            None => self.pairs.pop_front().unwrap_or_else(|| Pair {
+                s: Vec::new(),
+                y: Vec::new(),
+                rho: 0.0,
+                gamma: None,
+            }),
+        }
+    }
+
+    fn push(&mut self, pair: Pair) {
+        if self.pairs.len() == self.capacity {
+            if let Some(old) = self.pairs.pop_front() {
+                self.spare.push(old);
+            }
+        }
+        self.pairs.push_back(pair);
+    }
+}
 
 /// A failed line search counts as a stall when the decrease predicted by the
 /// linear model at the first trial step is below this many units of
 /// $\epsilon|f|$ (the objective's rounding noise).
 const FLOOR_ULPS: f64 = 100.0;
-
-/// A stored curvature pair, kept in the tangent space of the current iterate.
-struct Pair {
-    s: Vec<Mat<f64>>,
-    y: Vec<Mat<f64>>,
-    rho: f64,
-    /// $\langle s, y\rangle / \langle y, P y\rangle$, the scale of the initial inverse Hessian.
-    gamma: f64,
-}
 
 /// Minimizes `cost` over `manifold` from `x0` (one matrix per factor).
 ///
@@ -56,14 +117,17 @@ pub fn minimize<C: Cost + ?Sized>(
         return super::trust_region::minimize(cost, manifold, x0, params, start);
     }
 
-    let mut x = x0;
-    let mut egrad: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
-    let mut f = cost.value_and_gradient(&x, &mut egrad);
-    if !f.is_finite() || !egrad.iter().all(|g| crate::linalg::all_finite(g.as_ref())) {
-        return Err(OptimizeError::NonFiniteStart { value: f });
+    let layout = Layout::new(manifold);
+    let mut cur = Point::new(&layout);
+    cur.x = x0;
+    let mut work = Work::new(&layout);
+    cur.f = cost.value_and_gradient(&cur.x, &mut work.egrad);
+    layout.gather(&work.egrad, &mut cur.grad);
+    if !cur.f.is_finite() || !flat::all_finite(&cur.grad) {
+        return Err(OptimizeError::NonFiniteStart { value: cur.f });
     }
-    let mut grad = manifold.project(&x, &egrad);
-    let mut gnorm = manifold.norm(&grad);
+    flat::project(&layout, &cur.x, &mut cur.grad, &mut work.scratch);
+    let mut gnorm = flat::dot(&cur.grad, &cur.grad).sqrt();
     let tolerance = params
         .gradient_abs_tolerance
         .max(params.gradient_rel_tolerance * gnorm);
@@ -71,9 +135,9 @@ pub fn minimize<C: Cost + ?Sized>(
     let mut info = Info {
         iterations: 0,
         evaluations: 1,
-        objective_trace: vec![f],
+        objective_trace: vec![cur.f],
         gradient_norm_trace: vec![gnorm],
-        final_objective: f,
+        final_objective: cur.f,
         final_gradient_norm: gnorm,
         gradient_tolerance: tolerance,
         steepest_descent_fallbacks: 0,
@@ -88,6 +152,7 @@ pub fn minimize<C: Cost + ?Sized>(
     let search = Search {
         cost,
         manifold,
+        layout: &layout,
         retraction: params.retraction,
         params: &params.line_search,
         wolfe: if use_lbfgs {
@@ -96,11 +161,13 @@ pub fn minimize<C: Cost + ?Sized>(
             None
         },
     };
-    let mut memory: VecDeque<Pair> = VecDeque::with_capacity(params.memory);
+    let mut memory = Memory::new(if use_lbfgs { params.memory } else { 0 }, &layout);
+    let mut d = layout.zeros();
+    let mut pg = layout.zeros();
     // Whether the cost offers a preconditioner (probed on a copy of the gradient).
     let preconditioned = use_lbfgs && params.precondition && {
-        let mut probe = grad.clone();
-        cost.precondition(&x, &mut probe)
+        pg.copy_from_slice(&cur.grad);
+        cost.precondition_flat(&cur.x, &mut [&mut pg])
     };
     let mut last_step: Option<f64> = None;
 
@@ -114,41 +181,48 @@ pub fn minimize<C: Cost + ?Sized>(
         if params.stall_iterations > 0 && info.iterations >= params.stall_iterations {
             let trace = &info.objective_trace;
             let old = trace[trace.len() - 1 - params.stall_iterations];
-            if old - f <= params.stall_tolerance * f.abs() {
+            if old - cur.f <= params.stall_tolerance * cur.f.abs() {
                 break StopReason::Stalled;
             }
         }
 
-        // Direction: L-BFGS two-loop recursion, or steepest descent.
+        // Direction: L-BFGS two-loop recursion, or (preconditioned) steepest descent.
         let mut direction = None;
-        if use_lbfgs && !memory.is_empty() {
-            let d = two_loop(cost, manifold, &x, &grad, &memory, preconditioned);
-            let slope = manifold.inner(&grad, &d);
-            let dnorm = manifold.norm(&d);
+        if use_lbfgs && !memory.pairs.is_empty() {
+            two_loop(
+                cost,
+                &layout,
+                &cur,
+                &mut memory,
+                preconditioned,
+                &mut d,
+                &mut work.scratch,
+            );
+            let slope = flat::dot(&cur.grad, &d);
+            let dnorm = flat::dot(&d, &d).sqrt();
             if slope < -1e-12 * gnorm * dnorm && slope.is_finite() {
-                direction = Some((d, slope, 1.0));
+                direction = Some((slope, 1.0));
             } else {
                 info.steepest_descent_fallbacks += 1;
                 memory.clear();
             }
         }
         let mut searched_quasi_newton = direction.is_some() || preconditioned;
-        let first = direction.unwrap_or_else(|| {
-            if preconditioned {
-                preconditioned_steepest(cost, manifold, &x, &grad)
-            } else {
-                steepest(&grad, gnorm, last_step, params)
+        let (mut slope, mut t0) = match direction {
+            Some(dir) => dir,
+            None if preconditioned => {
+                preconditioned_steepest(cost, &layout, &cur, &mut d, &mut work.scratch)
             }
-        });
-        let (mut d, mut slope, mut t0) = first;
+            None => steepest(&cur.grad, gnorm, last_step, params, &mut d),
+        };
         // Decrease predicted by the linear model at the first trial step.
         let predicted = -slope * t0;
 
         let accepted = loop {
-            let outcome = search.run(&x, f, &d, slope, t0, &mut egrad)?;
+            let outcome = search.run(&cur.x, cur.f, &d, slope, t0, &mut work)?;
             info.evaluations += outcome.evaluations;
-            if let Some(trial) = outcome.accepted {
-                break Some(trial);
+            if let Some(t) = outcome.accepted {
+                break Some(t);
             }
             if !searched_quasi_newton {
                 break None;
@@ -157,158 +231,174 @@ pub fn minimize<C: Cost + ?Sized>(
             searched_quasi_newton = false;
             info.steepest_descent_fallbacks += 1;
             memory.clear();
-            (d, slope, t0) = steepest(&grad, gnorm, last_step, params);
+            (slope, t0) = steepest(&cur.grad, gnorm, last_step, params, &mut d);
         };
-        let Some(trial) = accepted else {
+        let Some(t) = accepted else {
             // At the floating-point floor of f no decrease is measurable:
             // that is a stall, not a failure.
-            if predicted <= FLOOR_ULPS * f64::EPSILON * f.abs() {
+            if predicted <= FLOOR_ULPS * f64::EPSILON * cur.f.abs() {
                 break StopReason::Stalled;
             }
             break StopReason::LineSearchFailed;
         };
+        let trial = &work.trial;
 
         if use_lbfgs {
-            // Curvature pair in the new tangent space; old pairs transported.
-            let mut s = manifold.transport(&trial.x, &d);
-            for m in &mut s {
-                crate::linalg::scale(m, trial.t);
-            }
-            let mut y = manifold.transport(&trial.x, &grad);
-            for (yi, gi) in y.iter_mut().zip(&trial.grad) {
-                crate::linalg::scale(yi, -1.0);
-                crate::linalg::axpy(yi, 1.0, gi.as_ref());
+            // Curvature pair in the new tangent space: s = t Π(d), y = grad' − Π(grad).
+            let mut pair = memory.take();
+            pair.s.clear();
+            pair.s.extend_from_slice(&d);
+            flat::project(&layout, &trial.x, &mut pair.s, &mut work.scratch);
+            flat::scale(&mut pair.s, t);
+            pair.y.clear();
+            pair.y.extend_from_slice(&cur.grad);
+            flat::project(&layout, &trial.x, &mut pair.y, &mut work.scratch);
+            for (y, g) in pair.y.iter_mut().zip(&trial.grad) {
+                *y = g - *y;
             }
             if params.transport_memory {
-                for pair in &mut memory {
-                    pair.s = manifold.transport(&trial.x, &pair.s);
-                    pair.y = manifold.transport(&trial.x, &pair.y);
-                    pair.rho = 1.0 / manifold.inner(&pair.s, &pair.y);
+                for old in &mut memory.pairs {
+                    flat::project(&layout, &trial.x, &mut old.s, &mut work.scratch);
+                    flat::project(&layout, &trial.x, &mut old.y, &mut work.scratch);
+                    old.rho = 1.0 / flat::dot(&old.s, &old.y);
+                    old.gamma = None;
                 }
-                memory.retain(|p| p.rho.is_finite() && p.rho > 0.0);
+                for _ in 0..memory.pairs.len() {
+                    if let Some(p) = memory.pairs.pop_front() {
+                        if p.rho.is_finite() && p.rho > 0.0 {
+                            memory.pairs.push_back(p);
+                        } else {
+                            memory.spare.push(p);
+                        }
+                    }
+                }
             }
-            let sy = manifold.inner(&s, &y);
-            if sy > 1e-10 * manifold.norm(&s) * manifold.norm(&y) {
-                let gamma = if preconditioned {
-                    let mut py = y.clone();
-                    cost.precondition(&trial.x, &mut py);
-                    sy / manifold.inner(&y, &py)
-                } else {
-                    sy / manifold.inner(&y, &y)
-                };
-                if memory.len() == params.memory {
-                    memory.pop_front();
-                }
-                if gamma.is_finite() && gamma > 0.0 {
-                    memory.push_back(Pair {
-                        s,
-                        y,
-                        rho: 1.0 / sy,
-                        gamma,
-                    });
-                }
+            let sy = flat::dot(&pair.s, &pair.y);
+            let (ss, yy) = (flat::dot(&pair.s, &pair.s), flat::dot(&pair.y, &pair.y));
+            if sy > 1e-10 * (ss * yy).sqrt() {
+                pair.rho = 1.0 / sy;
+                pair.gamma = if preconditioned { None } else { Some(sy / yy) };
+                memory.push(pair);
+            } else {
+                memory.spare.push(pair);
             }
         }
 
-        last_step = Some(trial.t * manifold.norm(&d));
-        x = trial.x;
-        f = trial.f;
-        grad = trial.grad;
-        gnorm = manifold.norm(&grad);
+        last_step = Some(t * flat::dot(&d, &d).sqrt());
+        std::mem::swap(&mut cur, &mut work.trial);
+        gnorm = flat::dot(&cur.grad, &cur.grad).sqrt();
         info.iterations += 1;
-        info.objective_trace.push(f);
+        info.objective_trace.push(cur.f);
         info.gradient_norm_trace.push(gnorm);
     };
 
-    info.final_objective = f;
+    info.final_objective = cur.f;
     info.final_gradient_norm = gnorm;
-    info.feasibility_error = manifold.feasibility_error(&x);
+    info.feasibility_error = manifold.feasibility_error(&cur.x);
     info.stop_reason = reason;
     info.elapsed = start.elapsed();
     if reason.is_success() {
-        Ok((x, info))
+        Ok((cur.x, info))
     } else {
         Err(OptimizeError::NotConverged {
-            best: x,
+            best: cur.x,
             info: Box::new(info),
         })
     }
 }
 
-/// Steepest descent $d = -\operatorname{grad} f$ with its slope and first
-/// trial step: twice the previous step length, or the configured initial
-/// step length on the first iteration, as a multiple of $\lVert d\rVert$.
+/// Steepest descent `d` $= -\operatorname{grad} f$; returns its slope and
+/// first trial step: twice the previous step length, or the configured
+/// initial step length on the first iteration, as a multiple of $\lVert d\rVert$.
 fn steepest(
-    grad: &[Mat<f64>],
+    grad: &[f64],
     gnorm: f64,
     last_step: Option<f64>,
     params: &Params,
-) -> (Vec<Mat<f64>>, f64, f64) {
-    let d: Vec<Mat<f64>> = grad
-        .iter()
-        .map(|g| Mat::from_fn(g.nrows(), g.ncols(), |i, j| -g[(i, j)]))
-        .collect();
+    d: &mut [f64],
+) -> (f64, f64) {
+    for (d, g) in d.iter_mut().zip(grad) {
+        *d = -g;
+    }
     let length = match last_step {
         Some(l) => 2.0 * l,
         None => params.line_search.initial_step_length,
     };
-    let t0 = length / gnorm;
-    (d, -gnorm * gnorm, t0)
+    (-gnorm * gnorm, length / gnorm)
 }
 
-/// Preconditioned steepest descent $d = -\Pi_x P\,\operatorname{grad} f$, unit first step.
+/// Preconditioned steepest descent `d` $= -\Pi_x P\,\operatorname{grad} f$;
+/// returns its slope and the unit first step.
 fn preconditioned_steepest<C: Cost + ?Sized>(
     cost: &C,
-    manifold: &StiefelProduct,
-    x: &[Mat<f64>],
-    grad: &[Mat<f64>],
-) -> (Vec<Mat<f64>>, f64, f64) {
-    let mut pg = grad.to_vec();
-    cost.precondition(x, &mut pg);
-    let mut d = manifold.project(x, &pg);
-    for di in &mut d {
-        crate::linalg::scale(di, -1.0);
-    }
-    let slope = manifold.inner(grad, &d);
-    (d, slope, 1.0)
+    layout: &Layout,
+    cur: &Point,
+    d: &mut [f64],
+    scratch: &mut Scratch,
+) -> (f64, f64) {
+    d.copy_from_slice(&cur.grad);
+    cost.precondition_flat(&cur.x, &mut [&mut *d]);
+    flat::project(layout, &cur.x, d, scratch);
+    flat::scale(d, -1.0);
+    (flat::dot(&cur.grad, d), 1.0)
 }
 
-/// The L-BFGS two-loop recursion: $d = -H\,\operatorname{grad} f$, with
-/// $H_0 = \gamma P$ (preconditioned) or $\gamma I$.
+/// The L-BFGS two-loop recursion: `d` $= -\Pi_x H\,\operatorname{grad} f$,
+/// with $H_0 = \gamma P$ (preconditioned) or $\gamma I$. With a
+/// preconditioner, $P$ is applied to $q$ and (the first time the newest
+/// pair is used, for its $\gamma$) to $y$ in one call.
 fn two_loop<C: Cost + ?Sized>(
     cost: &C,
-    manifold: &StiefelProduct,
-    x: &[Mat<f64>],
-    grad: &[Mat<f64>],
-    memory: &VecDeque<Pair>,
+    layout: &Layout,
+    cur: &Point,
+    memory: &mut Memory,
     preconditioned: bool,
-) -> Vec<Mat<f64>> {
-    let mut q: Vec<Mat<f64>> = grad.to_vec();
-    let mut alpha = vec![0.0; memory.len()];
-    for (i, pair) in memory.iter().enumerate().rev() {
-        let a = pair.rho * manifold.inner(&pair.s, &q);
+    d: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    const MAX_MEMORY_ON_STACK: usize = 64;
+    let Memory { pairs, py, .. } = memory;
+    let m = pairs.len();
+    let mut alpha_stack = [0.0; MAX_MEMORY_ON_STACK];
+    let mut alpha_heap = Vec::new();
+    let alpha: &mut [f64] = if m <= MAX_MEMORY_ON_STACK {
+        &mut alpha_stack[..m]
+    } else {
+        alpha_heap.resize(m, 0.0);
+        &mut alpha_heap
+    };
+    let q = d;
+    q.copy_from_slice(&cur.grad);
+    for (i, pair) in pairs.iter().enumerate().rev() {
+        let a = pair.rho * flat::dot(&pair.s, q);
         alpha[i] = a;
-        for (qi, yi) in q.iter_mut().zip(&pair.y) {
-            crate::linalg::axpy(qi, -a, yi.as_ref());
-        }
+        flat::axpy(q, -a, &pair.y);
     }
-    if let Some(last) = memory.back() {
+    if let Some(last) = pairs.back_mut() {
         if preconditioned {
-            cost.precondition(x, &mut q);
-        }
-        for qi in &mut q {
-            crate::linalg::scale(qi, last.gamma);
+            let gamma = match last.gamma {
+                Some(g) => {
+                    cost.precondition_flat(&cur.x, &mut [&mut *q]);
+                    g
+                }
+                None => {
+                    py.copy_from_slice(&last.y);
+                    cost.precondition_flat(&cur.x, &mut [&mut *q, &mut py[..]]);
+                    let g = 1.0 / (last.rho * flat::dot(&last.y, py));
+                    let g = if g.is_finite() && g > 0.0 { g } else { 1.0 };
+                    last.gamma = Some(g);
+                    g
+                }
+            };
+            flat::scale(q, gamma);
+        } else if let Some(g) = last.gamma {
+            flat::scale(q, g);
         }
     }
-    for (i, pair) in memory.iter().enumerate() {
-        let b = pair.rho * manifold.inner(&pair.y, &q);
-        for (qi, si) in q.iter_mut().zip(&pair.s) {
-            crate::linalg::axpy(qi, alpha[i] - b, si.as_ref());
-        }
+    for (i, pair) in pairs.iter().enumerate() {
+        let b = pair.rho * flat::dot(&pair.y, q);
+        flat::axpy(q, alpha[i] - b, &pair.s);
     }
-    let mut d = manifold.project(x, &q);
-    for di in &mut d {
-        crate::linalg::scale(di, -1.0);
-    }
-    d
+    flat::project(layout, &cur.x, q, scratch);
+    flat::scale(q, -1.0);
 }

@@ -70,6 +70,7 @@
 //! (1325 it, 145 ms, seed 1).
 
 mod error;
+mod flat;
 mod info;
 mod lbfgs;
 mod line_search;
