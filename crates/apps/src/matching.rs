@@ -79,7 +79,7 @@ impl Default for MatchParams {
             icp: IcpParams::default(),
             zoomout: ZoomOutParams {
                 k_final: 60,
-                step: 1,
+                ..ZoomOutParams::default()
             },
         }
     }

@@ -85,7 +85,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         couple: opts.couple,
         zoomout: cqhb_apps::fmap::ZoomOutParams {
             k_final: args.zoomout_k,
-            step: 1,
+            ..Default::default()
         },
         ..MatchParams::default()
     };
