@@ -5,6 +5,16 @@
 //! - `couple/near_isometric/*`: shape 2's rows are shape 1's rotated inside
 //!   degenerate eigenspaces, sign-flipped, plus 5 % noise (the paper's use case);
 //! - `cost/*` and `retraction/*`: the building blocks.
+//!
+//! Measured (2 shared, loaded cores; see the tables in `optimize`'s
+//! module docs): `couple/random/lbfgs` 21–30 ms (202 iterations, was
+//! 37–49 ms), `couple/random/lbfgs_unpreconditioned` 24–27 ms,
+//! `couple/random/trust_region` 30 ms, `couple/near_isometric/lbfgs`
+//! 148–155 ms (2000-iteration budget, was 341 ms); `cost/value_and_gradient`
+//! 15–18 µs, `cost/precondition` 23–25 µs, `retraction/qr` 17–20 µs
+//! (the allocating `Stiefel::retract`; the optimizer's in-place one is
+//! 4–5 µs per factor). `examples/profile.rs` prints iterations and ms per
+//! solve for these problems and the real-data pairs.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;

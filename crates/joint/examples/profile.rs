@@ -94,6 +94,9 @@ fn main() {
         "gd" => params.optimizer.method = Method::GradientDescent,
         m => panic!("unknown method {m}"),
     }
+    if let Some(t) = std::env::var("CQHB_TOL").ok().and_then(|s| s.parse().ok()) {
+        params.optimizer.gradient_rel_tolerance = t;
+    }
     let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
     for seed in 1..=2 {
         let (s, c) = random_problem(seed);

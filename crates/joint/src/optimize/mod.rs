@@ -34,21 +34,59 @@
 //!
 //! # Why L-BFGS is the default
 //!
-//! Measured with `benches/couple.rs` (coupled problem, eq. 11, $k = 20$,
-//! $k' = 40$, $l = 40$, unrelated random rows, 2 shared cores): preconditioned
-//! L-BFGS 44 ms to the default tolerance, unpreconditioned L-BFGS 73 ms,
-//! gradient descent 287 ms for its 2000-iteration budget *without* reaching
-//! it (its convergence is linear with the rate set by the condition number
+//! Measured with `benches/couple.rs` and `examples/profile.rs` (coupled
+//! problem, eq. 11, $k = 20$, $k' = 40$, $l = 40$, 2 shared, loaded cores,
+//! timings ±30 %). The line-search loop is allocation-free: points,
+//! gradients and directions are preallocated, tangent vectors are flat
+//! `Vec<f64>`s, the curvature pairs a recycled ring buffer, the QR
+//! retraction is Cholesky QR in place (one pass when $A + t\xi$ is well
+//! conditioned), the Wolfe test needs no transport, and the preconditioner
+//! is applied to $q$ and $y$ in one call
+//! ([`Cost::precondition_flat`](crate::Cost::precondition_flat)).
+//!
+//! | per iteration (random, seed 1) | before | now |
+//! |---|---|---|
+//! | cost + gradient | 15 µs | 13–17 µs |
+//! | preconditioner | 2 × 30 µs ($q$, then $y$ for $\gamma$) | 1 × 17–20 µs (fused) |
+//! | retraction (both factors) | 25–40 µs | 7–10 µs |
+//! | two-loop without $P$, projections, pair | ≈ 80 µs (allocating) | ≈ 25 µs |
+//! | **total** | **180 µs** (330 µs loaded) | **70–75 µs** |
+//!
+//! | problem | iterations | before | now |
+//! |---|---|---|---|
+//! | random, seeds 1/2 (criterion `couple/random/lbfgs`: 21–30 ms) | 202/241 | 37–49 ms (67/80 ms loaded) | 15/17.5 ms |
+//! | random, unpreconditioned | 416/771 | 73 ms | 22/38 ms |
+//! | near-isometric, seeds 1/2 | 2000 (budget) | 341/325 ms | 139/138 ms |
+//! | cat-reference ↔ cat-01, 40 points | 838 | 0.22–0.29 s | 59 ms |
+//! | cat ↔ lion, 55 markers | 741 | 0.18–0.28 s | 54 ms |
+//!
+//! Preconditioned L-BFGS needs half to a third of the iterations of the
+//! unpreconditioned one at 1.5× the cost per iteration, so it stays the
+//! default; gradient descent runs out of its 2000-iteration budget
+//! (its convergence is linear with the rate set by the condition number
 //! of the Riemannian Hessian, which the eigenvalue gaps
 //! $(\tilde\lambda_i - \tilde\lambda_j)^2$ and the rank-deficient coupling
 //! make large). On the Brockett test cost L-BFGS needs several times fewer
-//! iterations than gradient descent (`tests/optimize.rs`).
+//! iterations than gradient descent (`tests/optimize.rs`). The default
+//! gradient tolerance ($10^{-5}$ relative) is kept: at $10^{-4}$ the
+//! off/diagonal ratios already move in the third digit (random seed 1:
+//! 0.0754 → 0.0755; near-isometric: 0.0035 → 0.0036).
 //!
+//! The 10 ms target for the random problem is not met: a lean iteration is
+//! still ≈ 5 cost evaluations. What remains is the preconditioner (20
+//! dense $80\times 80$ products per application; a single-precision copy
+//! was tried: 15 % faster to apply but up to 20 % more iterations), the
+//! $4m$ vector operations of the two-loop recursion (a compact form with
+//! four matrix-vector products was tried and was not faster at $m = 10$,
+//! $n = 1600$), and four tangent projections per iteration.
+
 //! # Trust region against L-BFGS (why L-BFGS stays the default)
 //!
 //! `examples/methods.rs` and `examples/pair.rs`, best of 3 on 2 loaded
 //! shared cores (timings ±30 %), after the CholQR2 retraction
-//! ([`Retraction::Qr`](crate::manifold::Retraction::Qr)):
+//! ([`Retraction::Qr`](crate::manifold::Retraction::Qr)) but *before* the
+//! allocation-free line-search loop (L-BFGS is now 2.5–4× faster per
+//! iteration, see above; the trust region is unchanged):
 //!
 //! | problem ($k=20$, $k'=40$) | L-BFGS (preconditioned) | trust region (preconditioned) |
 //! |---|---|---|
