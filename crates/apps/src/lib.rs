@@ -13,6 +13,8 @@
 //! - [`descriptors`]: HKS, WKS, landmark heat kernels.
 //! - [`matching`]: [`match_shapes`](matching::match_shapes), functional
 //!   correspondence in Laplacian or coupled bases with refinement.
+//! - [`pose`]: pose transfer (eq. 7); [`editing`]: simultaneous spectral
+//!   editing (eq. 21); [`similarity`]: dissimilarity of a collection.
 //! - [`eval`]: geodesic errors against ground truth, cumulative curves.
 //! - [`sample`]: farthest-point sampling.
 //! - [`demo`]: the built-in synthetic pair of `cqhb demo`.
@@ -29,12 +31,15 @@ pub mod basis;
 pub mod couple;
 pub mod demo;
 pub mod descriptors;
+pub mod editing;
 mod error;
 pub mod eval;
 pub mod fmap;
 pub mod geodesic;
 pub mod matching;
+pub mod pose;
 pub mod sample;
+pub mod similarity;
 
 pub use basis::{BasisParams, BasisTimings, SpectralBasis};
 pub use couple::{Correspondence, CoupledBases, couple_bases};

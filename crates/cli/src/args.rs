@@ -44,6 +44,15 @@ pub enum Command {
     /// Mean geodesic error (normalized by √area of MESH_1) and cumulative
     /// curve of a point-to-point map against ground truth.
     Eval(EvalArgs),
+    /// Pose transfer (eq. 7): the low frequencies of SOURCE's embedding
+    /// with TARGET's details, in coupled bases.
+    PoseTransfer(PoseArgs),
+    /// Simultaneous spectral editing (eq. 21): anchors displaced on MESH_0,
+    /// the same spectral edit applied to the coupled MESH_1.
+    Edit(EditArgs),
+    /// Dissimilarity matrix of a collection from joint diagonalization of
+    /// every pair (Fig. 9), with nearest-neighbour class accuracy.
+    Similarity(SimilarityArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -408,4 +417,96 @@ pub struct EvalArgs {
     /// Read the inputs as this format, overriding the extension.
     #[arg(long, value_parser = parse_format)]
     pub format: Option<Format>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum BasisArg {
+    /// Coupled bases (the paper's method).
+    Coupled,
+    /// Separate Laplacian eigenbases (the failure case of Fig. 3).
+    Laplacian,
+}
+
+#[derive(Debug, Args)]
+pub struct PoseArgs {
+    /// The shape whose pose is taken.
+    pub source: PathBuf,
+    /// The shape whose details are kept.
+    pub target: PathBuf,
+    /// Correspondences `i j` (vertex i of SOURCE ↔ vertex j of TARGET), `A,B` index lists or `identity`.
+    #[arg(long)]
+    pub corr: String,
+    /// Indices start at 1.
+    #[arg(long)]
+    pub one_based: bool,
+    /// Use only this many correspondences (farthest-point samples on SOURCE).
+    #[arg(long)]
+    pub sample: Option<usize>,
+    /// Number of transferred coefficients (the paper: 6).
+    #[arg(long, default_value_t = 6)]
+    pub count: usize,
+    /// First transferred coefficient (0 also moves the target to the source's centroid).
+    #[arg(long, default_value_t = 1)]
+    pub first: usize,
+    /// Bases the coefficients live in.
+    #[arg(long, value_enum, default_value = "coupled")]
+    pub basis: BasisArg,
+    #[command(flatten)]
+    pub options: CoupleOptions,
+    /// Output mesh (TARGET's connectivity, new positions; any format).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct EditArgs {
+    /// The edited shape.
+    pub mesh_0: PathBuf,
+    /// The shape the edit is transferred to.
+    pub mesh_1: PathBuf,
+    /// Correspondences `i j` (vertex i of MESH_0 ↔ vertex j of MESH_1), `A,B` index lists or `identity`.
+    #[arg(long)]
+    pub corr: String,
+    /// Anchors on MESH_0: lines `vertex dx dy dz`.
+    #[arg(long)]
+    pub anchors: PathBuf,
+    /// Indices (in --corr and --anchors) start at 1.
+    #[arg(long)]
+    pub one_based: bool,
+    /// Use only this many correspondences.
+    #[arg(long)]
+    pub sample: Option<usize>,
+    /// Bending weight k_b.
+    #[arg(long, default_value_t = 1.0)]
+    pub bending: f64,
+    /// Stretching weight k_c.
+    #[arg(long, default_value_t = 1.0)]
+    pub stretching: f64,
+    #[command(flatten)]
+    pub options: CoupleOptions,
+    /// Output folder: edited_0.off, edited_1.off, edit.json.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SimilarityArgs {
+    /// The collection.
+    #[arg(required = true, num_args = 2..)]
+    pub meshes: Vec<PathBuf>,
+    /// One index list per mesh, line-aligned across meshes (TOSCA's .vts),
+    /// in the order of the meshes.
+    #[arg(long, required = true, num_args = 2..)]
+    pub landmarks: Vec<PathBuf>,
+    /// Indices start at 1 (TOSCA's .vts are).
+    #[arg(long)]
+    pub one_based: bool,
+    /// Correspondences per pair: farthest-point samples of the first mesh's landmarks.
+    #[arg(long, default_value_t = 25)]
+    pub points: usize,
+    #[command(flatten)]
+    pub options: CoupleOptions,
+    /// Output folder: dissimilarity.npy, dissimilarity.csv, similarity.json.
+    #[arg(long)]
+    pub out: PathBuf,
 }

@@ -439,3 +439,64 @@ fn print_summary(names: &[String], c: &CoupledBases, corrs: &[(Correspondence, S
         c.info.optimizer.iterations, c.optimize_seconds
     );
 }
+
+/// Two meshes, their eigenbases and their coupled bases from one
+/// correspondence spec: the common start of `pose-transfer` and `edit`.
+pub struct CoupledPair {
+    pub meshes: [(String, TriMesh); 2],
+    pub bases: Vec<SpectralBasis>,
+    pub coupled: CoupledBases,
+    pub options: Options,
+}
+
+/// Reads both meshes and the correspondences (`spec`, optionally
+/// subsampled on the first mesh), computes both eigenbases and couples them.
+/// A coupling that stops on its budget is an error.
+pub fn coupled_pair(
+    paths: [&Path; 2],
+    spec: &str,
+    one_based: bool,
+    sample: Option<usize>,
+    options: &CoupleOptions,
+) -> Result<CoupledPair> {
+    let read = |p: &Path| -> Result<(String, TriMesh)> {
+        Ok((p.display().to_string(), cqhb_mesh::read_path(p, None)?))
+    };
+    let meshes = [read(paths[0])?, read(paths[1])?];
+    let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
+    let opts = validate_options(options, &refs)?;
+    let base = if one_based {
+        IndexBase::One
+    } else {
+        IndexBase::Zero
+    };
+    let mut pairs = read_pairs_spec(spec, base, [&meshes[0], &meshes[1]])?;
+    if let Some(l) = sample {
+        pairs = subsample(&pairs, &meshes[0].1, l);
+    }
+    if pairs.is_empty() {
+        return Err(input_error!("--corr {spec:?}: no correspondences"));
+    }
+    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let corr = Correspondence {
+        source: 0,
+        target: 1,
+        pairs,
+    };
+    let coupled = couple_bases(&[&bases[0], &bases[1]], &[corr], &opts.couple, true)?;
+    if !coupled.converged {
+        let o = &coupled.info.optimizer;
+        return Err(anyhow::anyhow!(
+            "the joint diagonalization did not converge in {} iterations (gradient norm {:.3e}, tolerance {:.3e}); raise --max-iterations",
+            o.iterations,
+            o.final_gradient_norm,
+            o.gradient_tolerance
+        ));
+    }
+    Ok(CoupledPair {
+        meshes,
+        bases,
+        coupled,
+        options: opts,
+    })
+}

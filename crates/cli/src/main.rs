@@ -13,12 +13,15 @@ mod args;
 mod convert;
 mod couple;
 mod demo;
+mod edit;
 mod eigs;
 mod eval;
 mod generate;
 mod info;
 mod laplacian;
 mod matching;
+mod pose;
+mod similarity;
 
 use std::process::ExitCode;
 
@@ -53,6 +56,9 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Demo(a) => demo::run(a),
         args::Command::Match(a) => matching::run(a),
         args::Command::Eval(a) => eval::run(a),
+        args::Command::PoseTransfer(a) => pose::run(a),
+        args::Command::Edit(a) => edit::run(a),
+        args::Command::Similarity(a) => similarity::run(a),
     }
 }
 

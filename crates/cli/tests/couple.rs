@@ -353,3 +353,164 @@ fn match_and_eval_on_the_demo_pair() {
     assert!(r.stderr.contains("bad.txt:2"), "{}", r.stderr);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+fn positions(path: &Path) -> Vec<[f64; 3]> {
+    cqhb_mesh::read_path(path, None)
+        .unwrap()
+        .positions()
+        .to_vec()
+}
+
+#[test]
+fn pose_transfer_edit_and_similarity_from_the_command_line() {
+    let d = tmp_dir("apps");
+    let demo = d.join("demo");
+    assert_eq!(
+        cqhb(&["demo", "--level", "3", "--out", s(&demo), "--quiet"]).code,
+        0
+    );
+    let (m0, m1, corr) = (
+        demo.join("shape_0.off"),
+        demo.join("shape_1.off"),
+        demo.join("corr.txt"),
+    );
+    // Pose of a shape onto itself: the shape comes back.
+    let same = d.join("same.off");
+    let r = cqhb(&[
+        "pose-transfer",
+        s(&m1),
+        s(&m1),
+        "--corr",
+        "identity",
+        "--sample",
+        "20",
+        "--out",
+        s(&same),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let err = positions(&same)
+        .iter()
+        .zip(positions(&m1))
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(err < 1e-9, "{err}");
+    // Ellipsoid pose onto the bumpy sphere: a mesh with the target's connectivity.
+    let posed = d.join("posed.obj");
+    let r = cqhb(&[
+        "pose-transfer",
+        s(&m0),
+        s(&m1),
+        "--corr",
+        s(&corr),
+        "--out",
+        s(&posed),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(positions(&posed).len(), 642);
+    // Editing: anchors are met exactly on the edited shape, the partner moves too.
+    let anchors = d.join("anchors.txt");
+    std::fs::write(
+        &anchors,
+        "# vertex dx dy dz\n0 0.1 0 0\n100 0 0.05 0\n300 0 0 -0.05\n",
+    )
+    .unwrap();
+    let out = d.join("edit");
+    let r = cqhb(&[
+        "edit",
+        s(&m0),
+        s(&m1),
+        "--corr",
+        s(&corr),
+        "--anchors",
+        s(&anchors),
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let (before, after) = (positions(&m0), positions(&out.join("edited_0.off")));
+    for (v, dv) in [
+        (0, [0.1, 0.0, 0.0]),
+        (100, [0.0, 0.05, 0.0]),
+        (300, [0.0, 0.0, -0.05]),
+    ] {
+        for c in 0..3 {
+            assert!(
+                (after[v][c] - before[v][c] - dv[c]).abs() < 1e-9,
+                "anchor {v}"
+            );
+        }
+    }
+    let moved = positions(&out.join("edited_1.off"))
+        .iter()
+        .zip(positions(&m1))
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max);
+    assert!(moved > 0.01, "the coupled shape moves too: {moved}");
+    std::fs::write(&anchors, "0 0.1 0\n").unwrap();
+    let r = cqhb(&[
+        "edit",
+        s(&m0),
+        s(&m1),
+        "--corr",
+        s(&corr),
+        "--anchors",
+        s(&anchors),
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("anchors.txt:1"), "{}", r.stderr);
+    // Similarity of two classes of two shapes each (one connectivity, identity landmarks).
+    let shapes: [(&[&str], &str); 4] = [
+        (
+            &["ellipsoid", "--level", "3", "--axes", "1,0.8,0.6"],
+            "ell1.off",
+        ),
+        (
+            &["ellipsoid", "--level", "3", "--axes", "1,0.78,0.62"],
+            "ell2.off",
+        ),
+        (&["bumpy", "--level", "3"], "bump1.off"),
+        (
+            &["bumpy", "--level", "3", "--amplitude", "0.33"],
+            "bump2.off",
+        ),
+    ];
+    let lm = d.join("lm.txt");
+    let list: String = (0..642).step_by(3).map(|v| format!("{v}\n")).collect();
+    std::fs::write(&lm, list).unwrap();
+    let mut args = vec!["similarity".to_string()];
+    for (g, file) in shapes {
+        let p = d.join(file);
+        let mut a = vec!["generate"];
+        a.extend_from_slice(g);
+        a.push(s(&p));
+        assert_eq!(cqhb(&a).code, 0);
+        args.push(s(&p).to_string());
+    }
+    args.push("--landmarks".into());
+    for _ in 0..4 {
+        args.push(s(&lm).to_string());
+    }
+    let sim = d.join("sim");
+    args.extend(["--out".into(), s(&sim).to_string(), "--quiet".into()]);
+    let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+    let r = cqhb(&argv);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let report = json(&sim.join("similarity.json"));
+    assert_eq!(
+        report["classes"],
+        serde_json::json!(["ell", "ell", "bump", "bump"])
+    );
+    assert_eq!(
+        report["nearest_neighbor_accuracy"], 1.0,
+        "{}",
+        report["dissimilarity"]
+    );
+    assert_eq!(read_npy(&sim.join("dissimilarity.npy")).0, [4, 4]);
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -1,0 +1,161 @@
+//! Shape similarity from joint diagonalization (the paper's Fig. 9): two
+//! shapes are similar when bases coupled from a few correspondences still
+//! nearly diagonalize both Laplacians.
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use cqhb_joint::CoupleParams;
+use faer::Mat;
+
+use crate::basis::SpectralBasis;
+use crate::couple::{Correspondence, couple_bases};
+use crate::error::AppsError;
+
+/// Parameters of [`dissimilarity_matrix`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimilarityParams {
+    /// Coupling of each pair (default [`CoupleParams::new`]`(20)`).
+    pub couple: CoupleParams,
+    /// Pairs solved concurrently (each solve is sequential). Default 1.
+    pub threads: usize,
+}
+
+impl Default for SimilarityParams {
+    fn default() -> Self {
+        Self {
+            couple: CoupleParams::new(20),
+            threads: 1,
+        }
+    }
+}
+
+/// What [`dissimilarity_matrix`] found besides the matrix.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SimilarityInfo {
+    /// Pairs whose optimization stopped on its budget (their best point is used).
+    pub unconverged: Vec<(usize, usize)>,
+    /// Optimizer seconds summed over the pairs.
+    pub optimize_seconds: f64,
+}
+
+/// The $N\times N$ dissimilarity of a collection: for each pair $(i, j)$ the
+/// bases are coupled from `landmarks` rows `rows` (row $r$: vertex
+/// `landmarks[i][r]` of shape $i$ ↔ `landmarks[j][r]` of shape $j$) and
+/// $$d_{ij} = \tfrac12\Big(\frac{\lVert\operatorname{off}(\hat\Phi_i^\top W_i\hat\Phi_i)\rVert_F}{\lVert\operatorname{diag}(\hat\Phi_i^\top W_i\hat\Phi_i)\rVert_F} + \text{the same for } j\Big).$$
+/// Symmetric with a zero diagonal by construction.
+///
+/// # Errors
+/// [`AppsError::InvalidParameter`] when the landmark lists and the bases
+/// disagree in number or a row is missing; coupling errors of any pair.
+pub fn dissimilarity_matrix(
+    bases: &[&SpectralBasis],
+    landmarks: &[Vec<u32>],
+    rows: &[usize],
+    params: &SimilarityParams,
+) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    dissimilarity_matrix_with_progress(bases, landmarks, rows, params, &|_, _| {})
+}
+
+/// [`dissimilarity_matrix`], calling `progress(done, total)` after each pair
+/// (from the worker threads).
+///
+/// # Errors
+/// As [`dissimilarity_matrix`].
+pub fn dissimilarity_matrix_with_progress(
+    bases: &[&SpectralBasis],
+    landmarks: &[Vec<u32>],
+    rows: &[usize],
+    params: &SimilarityParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    let n = bases.len();
+    if landmarks.len() != n {
+        return Err(AppsError::InvalidParameter {
+            name: "landmarks",
+            reason: format!("{} lists for {n} shapes", landmarks.len()),
+        });
+    }
+    for (s, l) in landmarks.iter().enumerate() {
+        if let Some(&r) = rows.iter().find(|&&r| r >= l.len()) {
+            return Err(AppsError::InvalidParameter {
+                name: "rows",
+                reason: format!("row {r} past the end of shape {s}'s {} landmarks", l.len()),
+            });
+        }
+    }
+    let pairs: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .collect();
+    let results = Mutex::new(Vec::with_capacity(pairs.len()));
+    let next = AtomicUsize::new(0);
+    let first_error = Mutex::new(None::<AppsError>);
+    std::thread::scope(|scope| {
+        for _ in 0..params.threads.max(1).min(pairs.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let p = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&(i, j)) = pairs.get(p) else { break };
+                    let corr = Correspondence {
+                        source: 0,
+                        target: 1,
+                        pairs: rows
+                            .iter()
+                            .map(|&r| [landmarks[i][r], landmarks[j][r]])
+                            .collect(),
+                    };
+                    match couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true) {
+                        Ok(c) => {
+                            let d =
+                                0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
+                            if let Ok(mut r) = results.lock() {
+                                r.push((i, j, d, c.converged, c.optimize_seconds));
+                                progress(r.len(), pairs.len());
+                            }
+                        }
+                        Err(e) => {
+                            if let Ok(mut f) = first_error.lock() {
+                                f.get_or_insert(e);
+                            }
+                            next.store(pairs.len(), Ordering::Relaxed);
+                        }
+                    }
+                }
+            });
+        }
+    });
+    if let Some(e) = first_error.into_inner().ok().flatten() {
+        return Err(e);
+    }
+    let mut m = Mat::zeros(n, n);
+    let mut info = SimilarityInfo::default();
+    let mut results = results.into_inner().unwrap_or_default();
+    results.sort_by_key(|r| (r.0, r.1));
+    for (i, j, d, converged, secs) in results {
+        m[(i, j)] = d;
+        m[(j, i)] = d;
+        info.optimize_seconds += secs;
+        if !converged {
+            info.unconverged.push((i, j));
+        }
+    }
+    Ok((m, info))
+}
+
+/// Nearest-neighbour retrieval accuracy: the fraction of shapes whose
+/// least dissimilar other shape has the same class label.
+pub fn nearest_neighbor_accuracy(d: &Mat<f64>, classes: &[String]) -> f64 {
+    let n = d.nrows();
+    if n < 2 {
+        return 1.0;
+    }
+    let hits = (0..n)
+        .filter(|&i| {
+            let nn = (0..n)
+                .filter(|&j| j != i)
+                .min_by(|&a, &b| d[(i, a)].total_cmp(&d[(i, b)]));
+            nn.is_some_and(|j| classes[j] == classes[i])
+        })
+        .count();
+    hits as f64 / n as f64
+}

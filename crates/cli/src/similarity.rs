@@ -1,0 +1,131 @@
+//! `cqhb similarity`: dissimilarity of a collection (Fig. 9).
+
+use std::io::{IsTerminal, Write};
+
+use anyhow::Result;
+use cqhb_apps::SpectralBasis;
+use cqhb_apps::sample::farthest_points;
+use cqhb_apps::similarity::{
+    SimilarityParams, dissimilarity_matrix_with_progress, nearest_neighbor_accuracy,
+};
+use cqhb_mesh::TriMesh;
+use cqhb_mesh::corr::{IndexBase, read_index_list};
+use serde_json::json;
+
+use crate::args::SimilarityArgs;
+use crate::couple::{compute_bases, validate_options};
+use crate::input_error;
+
+/// The class of a shape: its file stem without trailing digits (`cat3` → `cat`).
+fn class_of(path: &std::path::Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    stem.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_')
+        .to_string()
+}
+
+pub fn run(args: SimilarityArgs) -> Result<()> {
+    if args.landmarks.len() != args.meshes.len() {
+        return Err(input_error!(
+            "{} meshes but {} --landmarks files: one index list per mesh",
+            args.meshes.len(),
+            args.landmarks.len()
+        ));
+    }
+    let base = if args.one_based {
+        IndexBase::One
+    } else {
+        IndexBase::Zero
+    };
+    let mut meshes = Vec::new();
+    let mut landmarks = Vec::new();
+    for (m, l) in args.meshes.iter().zip(&args.landmarks) {
+        let mesh = cqhb_mesh::read_path(m, None)?;
+        landmarks.push(read_index_list(l, base, Some(mesh.n_vertices()))?);
+        meshes.push((m.display().to_string(), mesh));
+    }
+    let rows_n = landmarks[0].len();
+    if let Some((i, l)) = landmarks
+        .iter()
+        .enumerate()
+        .find(|(_, l)| l.len() != rows_n)
+    {
+        return Err(input_error!(
+            "{}: {} landmarks, but {} has {rows_n}: the lists must be line-aligned",
+            args.landmarks[i].display(),
+            l.len(),
+            args.landmarks[0].display()
+        ));
+    }
+    let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
+    let opts = validate_options(&args.options, &refs)?;
+    let candidates: Vec<usize> = landmarks[0].iter().map(|&v| v as usize).collect();
+    let chosen = farthest_points(
+        meshes[0].1.positions(),
+        &candidates,
+        candidates[0],
+        args.points,
+    );
+    let rows: Vec<usize> = chosen
+        .iter()
+        .filter_map(|v| candidates.iter().position(|c| c == v))
+        .collect();
+    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
+    let params = SimilarityParams {
+        couple: opts.couple,
+        threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let show = !opts.quiet && std::io::stderr().is_terminal();
+    let progress = |done: usize, total: usize| {
+        if show {
+            let mut e = std::io::stderr();
+            let _ = write!(e, "\r  pairs: {done}/{total}");
+            let _ = e.flush();
+        }
+    };
+    let (d, info) =
+        dissimilarity_matrix_with_progress(&basis_refs, &landmarks, &rows, &params, &progress)?;
+    if show {
+        eprintln!();
+    }
+    let n = d.nrows();
+    let classes: Vec<String> = args.meshes.iter().map(|m| class_of(m)).collect();
+    let accuracy = nearest_neighbor_accuracy(&d, &classes);
+    std::fs::create_dir_all(&args.out)?;
+    cqhb_mesh::io::write_atomic(
+        &args.out.join("dissimilarity.npy"),
+        &cqhb_lanczos::npy::encode_matrix(d.as_ref()),
+    )?;
+    let mut csv = String::new();
+    for i in 0..n {
+        let row: Vec<String> = (0..n).map(|j| format!("{:.6}", d[(i, j)])).collect();
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+    cqhb_mesh::io::write_atomic(&args.out.join("dissimilarity.csv"), csv.as_bytes())?;
+    let report = json!({
+        "meshes": meshes.iter().map(|(n, _)| n).collect::<Vec<_>>(),
+        "classes": classes,
+        "points": rows.len(),
+        "k": opts.couple.k,
+        "k_prime": opts.basis.eigs.k,
+        "dissimilarity": (0..n).map(|i| (0..n).map(|j| d[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "nearest_neighbor_accuracy": accuracy,
+        "unconverged_pairs": info.unconverged,
+        "optimize_s": info.optimize_seconds,
+    });
+    let mut bytes = serde_json::to_vec_pretty(&report)?;
+    bytes.push(b'\n');
+    cqhb_mesh::io::write_atomic(&args.out.join("similarity.json"), &bytes)?;
+    println!(
+        "{n} shapes, {} pairs, {} correspondences each: nearest-neighbour class accuracy {:.3}; {}",
+        n * (n - 1) / 2,
+        rows.len(),
+        accuracy,
+        args.out.display()
+    );
+    Ok(())
+}
