@@ -68,7 +68,7 @@ pub struct ZoomOutParams {
     pub step: usize,
     /// Iterate on this many vertices per shape (a seeded random subset), as
     /// Melzi et al. suggest for speed: the intermediate maps are least-squares
-    /// fits $\Phi_2[S]^{+}\,\Phi_1[\text{p2p}(S)]$ on the samples, the final
+    /// fits $\Phi_2(S)^{+}\,\Phi_1(\text{p2p}(S))$ (rows at the samples $S$), the final
     /// point map is computed for every vertex. `None`: all vertices (the
     /// exact method, $D_2$-weighted). Default `Some(1500)`: at 5,000
     /// vertices and $k$ 20 → 60 it cut the refinement from 2.4 s to about
