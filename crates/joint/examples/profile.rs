@@ -154,13 +154,12 @@ fn main() {
         p.coupling_scaling,
     )
     .unwrap();
-    let mut rng = Rng::new(3);
-    let x: Vec<Mat<f64>> = (0..2)
-        .map(|_| gaussian(&mut rng, KP, K).qr().compute_thin_Q())
-        .collect();
-    let mut g: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
     let time = |label: &str, f: &mut dyn FnMut()| {
-        let n = 2000;
+        let n = if label.starts_with("problem") {
+            20
+        } else {
+            2000
+        };
         let mut best = f64::INFINITY;
         for _ in 0..5 {
             let t = Instant::now();
@@ -171,6 +170,25 @@ fn main() {
         }
         println!("{label:>28}: {:7.2} us", best * 1e6);
     };
+    time("problem setup (CoupledProblem::new)", &mut || {
+        std::hint::black_box(
+            CoupledProblem::new(
+                &shapes,
+                &couplings,
+                K,
+                p.mu,
+                p.penalty,
+                p.eigenvalue_scaling,
+                p.coupling_scaling,
+            )
+            .unwrap(),
+        );
+    });
+    let mut rng = Rng::new(3);
+    let x: Vec<Mat<f64>> = (0..2)
+        .map(|_| gaussian(&mut rng, KP, K).qr().compute_thin_Q())
+        .collect();
+    let mut g: Vec<Mat<f64>> = x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect();
     time("cost value_and_gradient", &mut || {
         std::hint::black_box(problem.value_and_gradient(std::hint::black_box(&x), &mut g));
     });

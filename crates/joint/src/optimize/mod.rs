@@ -60,6 +60,10 @@
 //! | cat-reference ↔ cat-01, 40 points | 838 | 0.22–0.29 s | 59 ms |
 //! | cat ↔ lion, 55 markers | 741 | 0.18–0.28 s | 54 ms |
 //!
+//! The times per solve include ≈ 1.7 ms of setup (`CoupledProblem::new`:
+//! the 20 explicit $80\times80$ inverses of the preconditioner), so the
+//! iterations themselves take ≈ 65–70 µs each.
+//!
 //! Preconditioned L-BFGS needs half to a third of the iterations of the
 //! unpreconditioned one at 1.5× the cost per iteration, so it stays the
 //! default; gradient descent runs out of its 2000-iteration budget
