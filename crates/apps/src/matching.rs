@@ -16,6 +16,7 @@ use crate::fmap::{
     FmapParams, IcpParams, ZoomOutParams, fmap_from_p2p, icp_refine, p2p_from_fmap,
     solve_diagonal_fmap, solve_fmap, zoomout,
 };
+use crate::sample::random_subset;
 
 /// Which bases and which functional-map problem.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -65,6 +66,17 @@ pub struct MatchParams {
     pub icp: IcpParams,
     /// Default `k_final` = 60 (needs that many eigenpairs), step 1.
     pub zoomout: ZoomOutParams,
+    /// Rounds of the loop the paper proposes (coupled method only): the
+    /// point map found is sampled at [`recouple_points`](Self::recouple_points)
+    /// vertices of shape 2 (seeded), the bases are re-coupled from those
+    /// correspondences together with the given ones, and the map is solved
+    /// again. Default 0: on TOSCA human ↔ gorilla (25 given points, 100
+    /// samples, map error ≈ 0.16–0.19) one or two rounds changed the mean
+    /// geodesic error by −0.024 to +0.021: no reliable gain, since the
+    /// sampled correspondences are as wrong as the map.
+    pub recouple_rounds: usize,
+    /// Correspondences per re-coupling round. Default 50.
+    pub recouple_points: usize,
 }
 
 impl Default for MatchParams {
@@ -81,6 +93,8 @@ impl Default for MatchParams {
                 k_final: 60,
                 ..ZoomOutParams::default()
             },
+            recouple_rounds: 0,
+            recouple_points: 50,
         }
     }
 }
@@ -98,6 +112,8 @@ pub struct Match {
     pub coupled: Option<crate::couple::CoupledBases>,
     /// ICP alternations done (0 without ICP).
     pub icp_iterations: usize,
+    /// Re-coupling rounds done.
+    pub recouple_rounds: usize,
     /// Seconds: coupling, functional map, point map and refinement.
     pub seconds: MatchSeconds,
 }
@@ -168,67 +184,90 @@ pub fn match_shapes(
             ),
         });
     }
-    let corr = Correspondence {
-        source: 0,
-        target: 1,
-        pairs: pairs.to_vec(),
-    };
-    let t0 = Instant::now();
-    let coupled = match params.method {
-        MatchMethod::Coupled => {
-            let mut cp = params.couple;
-            cp.k = k;
-            Some(couple_bases(
-                &[b1, b2],
-                std::slice::from_ref(&corr),
-                &cp,
-                true,
-            )?)
-        }
-        MatchMethod::Laplacian => None,
-    };
-    let couple_seconds = t0.elapsed().as_secs_f64();
-    let t1 = Instant::now();
-    let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
-        Some(c) => (c.bases[0].as_ref(), c.bases[1].as_ref()),
-        None => (b1.vectors().subcols(0, k), b2.vectors().subcols(0, k)),
-    };
-    let all_times = hks_default_times(b1.values(), params.landmark_scales + 2);
-    let times = &all_times[1..all_times.len() - 1];
-    let p1: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();
-    let p2: Vec<usize> = pairs.iter().map(|p| p[1] as usize).collect();
-    for (points, basis, shape) in [(&p1, b1, 0), (&p2, b2, 1)] {
-        if let Some((r, &v)) = points.iter().enumerate().find(|(_, v)| **v >= basis.n()) {
+    for (points, basis, shape) in [(0usize, b1, 0usize), (1, b2, 1)] {
+        if let Some((r, p)) = pairs
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p[points] as usize >= basis.n())
+        {
             return Err(AppsError::VertexOutOfRange {
                 coupling: 0,
                 pair: r,
                 shape,
-                vertex: v,
+                vertex: p[points] as usize,
                 n_vertices: basis.n(),
             });
         }
     }
-    let a = landmark_coefficients(b1, phi_1, &p1, times);
-    let b = landmark_coefficients(b2, phi_2, &p2, times);
-    let initial = match params.method {
-        MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
-        MatchMethod::Laplacian => solve_fmap(
-            a.as_ref(),
-            b.as_ref(),
-            &b1.values()[..k],
-            &b2.values()[..k],
-            &[],
-            &params.fmap,
-        )?,
+    let all_times = hks_default_times(b1.values(), params.landmark_scales + 2);
+    let times = &all_times[1..all_times.len() - 1];
+    let p1: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();
+    let p2: Vec<usize> = pairs.iter().map(|p| p[1] as usize).collect();
+    let (mut couple_seconds, mut fmap_seconds) = (0.0, 0.0);
+    let mut coupling_pairs = pairs.to_vec();
+    let mut rounds = 0;
+    let (coupled, initial, first_p2p) = loop {
+        let t0 = Instant::now();
+        let coupled = match params.method {
+            MatchMethod::Coupled => {
+                let mut cp = params.couple;
+                cp.k = k;
+                let corr = Correspondence {
+                    source: 0,
+                    target: 1,
+                    pairs: coupling_pairs.clone(),
+                };
+                Some(couple_bases(
+                    &[b1, b2],
+                    std::slice::from_ref(&corr),
+                    &cp,
+                    true,
+                )?)
+            }
+            MatchMethod::Laplacian => None,
+        };
+        couple_seconds += t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
+            Some(c) => (c.bases[0].as_ref(), c.bases[1].as_ref()),
+            None => (b1.vectors().subcols(0, k), b2.vectors().subcols(0, k)),
+        };
+        let a = landmark_coefficients(b1, phi_1, &p1, times);
+        let b = landmark_coefficients(b2, phi_2, &p2, times);
+        let c = match params.method {
+            MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
+            MatchMethod::Laplacian => solve_fmap(
+                a.as_ref(),
+                b.as_ref(),
+                &b1.values()[..k],
+                &b2.values()[..k],
+                &[],
+                &params.fmap,
+            )?,
+        };
+        let p2p = p2p_from_fmap(c.as_ref(), phi_1, phi_2);
+        fmap_seconds += t1.elapsed().as_secs_f64();
+        if coupled.is_none() || rounds == params.recouple_rounds {
+            break (coupled, c, p2p);
+        }
+        rounds += 1;
+        // the given correspondences stay; the map adds samples
+        coupling_pairs = pairs.to_vec();
+        coupling_pairs.extend(
+            random_subset(b2.n(), params.recouple_points, rounds as u64)
+                .into_iter()
+                .map(|v| [p2p[v] as u32, v as u32]),
+        );
     };
-    let fmap_seconds = t1.elapsed().as_secs_f64();
+    let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
+        Some(c) => (c.bases[0].as_ref(), c.bases[1].as_ref()),
+        None => (b1.vectors().subcols(0, k), b2.vectors().subcols(0, k)),
+    };
+
     let t2 = Instant::now();
     let mass_2 = &b2.laplacian.mass;
     let (fmap_12, p2p_21, icp_iterations) = match params.refine {
-        Refine::None => {
-            let p2p = p2p_from_fmap(initial.as_ref(), phi_1, phi_2);
-            (initial.clone(), p2p, 0)
-        }
+        Refine::None => (initial.clone(), first_p2p, 0),
         Refine::Icp => icp_refine(initial.as_ref(), phi_1, phi_2, mass_2, &params.icp)?,
         Refine::ZoomOut => {
             let kf = params.zoomout.k_final;
@@ -238,12 +277,11 @@ pub fn match_shapes(
                     reason: format!("{kf} with {} and {} eigenpairs", b1.k_prime(), b2.k_prime()),
                 });
             }
-            let p2p = p2p_from_fmap(initial.as_ref(), phi_1, phi_2);
             let start = fmap_from_p2p(
                 b1.vectors().subcols(0, k),
                 b2.vectors().subcols(0, k),
                 mass_2,
-                &p2p,
+                &first_p2p,
             )?;
             let (c, p2p) = zoomout(
                 start.as_ref(),
@@ -261,6 +299,7 @@ pub fn match_shapes(
         initial_fmap_12: initial,
         coupled,
         icp_iterations,
+        recouple_rounds: rounds,
         seconds: MatchSeconds {
             couple: couple_seconds,
             fmap: fmap_seconds,

@@ -53,3 +53,16 @@ pub fn farthest_points(
     }
     out
 }
+
+/// A seeded random subset of `0..n` of size `min(count, n)`, ascending
+/// (a Fisher–Yates shuffle by [`cqhb_mesh::synthetic::Rng`]); all of
+/// `0..n` when `count >= n`. Deterministic.
+pub fn random_subset(n: usize, count: usize, seed: u64) -> Vec<usize> {
+    let mut all: Vec<usize> = (0..n).collect();
+    if count < n {
+        cqhb_mesh::synthetic::Rng::new(seed).shuffle(&mut all);
+        all.truncate(count);
+        all.sort_unstable();
+    }
+    all
+}

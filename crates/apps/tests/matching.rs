@@ -162,6 +162,7 @@ fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
             let params = MatchParams {
                 method,
                 refine,
+                recouple_rounds: usize::from(refine == Refine::None),
                 ..MatchParams::default()
             };
             let m = match_shapes(&b1, &b2, &pairs, &params).unwrap();
@@ -218,4 +219,45 @@ fn the_true_map_has_zero_error_and_the_curve_is_monotone() {
     );
     // Out-of-range truth is an error naming the pair.
     assert!(geodesic_errors(&geo, lap.mass.total(), &id, &[[0, 99_999]]).is_err());
+}
+
+/// Descriptors of a vertex-permuted copy are the permuted descriptors
+/// (whatever signs and rotations its eigensolve picked), and heat kernels
+/// are symmetric.
+#[test]
+fn descriptors_are_intrinsic_and_heat_kernels_symmetric() {
+    use cqhb_apps::descriptors::{hks, hks_default_times, landmark_heat_kernels, wks};
+    let (m1, m2, p2p_21) = permuted_pair();
+    let p = BasisParams::new(40);
+    let (b1, b2) = (
+        SpectralBasis::compute(&m1, &p, 0).unwrap(),
+        SpectralBasis::compute(&m2, &p, 1).unwrap(),
+    );
+    let t = hks_default_times(b1.values(), 5);
+    assert!(t.windows(2).all(|w| w[0] < w[1]));
+    for (d1, d2) in [
+        (
+            hks(b1.values(), b1.vectors(), &t),
+            hks(b2.values(), b2.vectors(), &t),
+        ),
+        (
+            wks(b1.values(), b1.vectors(), 8),
+            wks(b2.values(), b2.vectors(), 8),
+        ),
+    ] {
+        let scale = (0..d1.ncols())
+            .map(|c| d1[(0, c)].abs())
+            .fold(0.0, f64::max);
+        for v in 0..m2.n_vertices() {
+            for c in 0..d1.ncols() {
+                // near-repeated eigenvalues mix inside their clusters: compare loosely
+                assert!(
+                    (d2[(v, c)] - d1[(p2p_21[v], c)]).abs() < 1e-6 * scale.max(1.0),
+                    "vertex {v} column {c}"
+                );
+            }
+        }
+    }
+    let k = landmark_heat_kernels(b1.values(), b1.vectors(), &[3, 50], &t[2..3]);
+    assert!((k[(50, 0)] - k[(3, 1)]).abs() < 1e-12 * k[(3, 0)].abs());
 }

@@ -383,6 +383,13 @@ pub struct MatchArgs {
     /// Size of ZoomOut's final map (eigenpairs computed accordingly).
     #[arg(long, default_value_t = 60)]
     pub zoomout_k: usize,
+    /// Rounds of re-coupling from the map found (coupled method): the paper's
+    /// loop rough correspondence → coupled bases → map → re-couple.
+    #[arg(long, default_value_t = 0)]
+    pub recouple: usize,
+    /// Correspondences sampled from the map per re-coupling round.
+    #[arg(long, default_value_t = 50)]
+    pub recouple_points: usize,
     /// Ground truth to evaluate against (same syntax as --corr), optional.
     #[arg(long)]
     pub truth: Option<String>,

@@ -2,7 +2,7 @@
 //! corresponding points ([`cqhb_apps::matching`]).
 //!
 //! Writes `p2p_21.txt` (line i: the 0-based vertex of MESH_1 matched to
-//! vertex i of MESH_2), `fmap_12.npy` (the final functional map, float64)
+//! vertex i of MESH_2), the same as `p2p_21.npy` (int64), `fmap_12.npy` (the final functional map, float64)
 //! and `match.json` (parameters, timings, the map's off/diag ratio, and the
 //! evaluation when `--truth` is given).
 
@@ -87,6 +87,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             k_final: args.zoomout_k,
             ..Default::default()
         },
+        recouple_rounds: args.recouple,
+        recouple_points: args.recouple_points,
         ..MatchParams::default()
     };
     let basis_refs: [&SpectralBasis; 2] = [&bases[0], &bases[1]];
@@ -98,6 +100,10 @@ pub fn run(args: MatchArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)?;
     let p2p: Vec<u32> = m.p2p_21.iter().map(|&v| v as u32).collect();
     cqhb_mesh::corr::write_index_list(args.out.join("p2p_21.txt"), &p2p, IndexBase::Zero)?;
+    cqhb_mesh::io::write_atomic(
+        &args.out.join("p2p_21.npy"),
+        &cqhb_lanczos::npy::encode_indices(&m.p2p_21),
+    )?;
     cqhb_mesh::io::write_atomic(
         &args.out.join("fmap_12.npy"),
         &cqhb_lanczos::npy::encode_matrix(m.fmap_12.as_ref()),
@@ -120,6 +126,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
         "coupling_converged": m.coupled.as_ref().map(|c| c.converged),
         "icp_iterations": m.icp_iterations,
+        "recouple_rounds": m.recouple_rounds,
         "evaluation": evaluation,
         "timings_s": {
             "eigensolve": eigensolve,

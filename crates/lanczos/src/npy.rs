@@ -1,5 +1,5 @@
 //! A minimal NumPy `.npy` (format version 1.0) writer and reader for
-//! little-endian `float64` arrays.
+//! little-endian `float64` arrays (and a writer for `int64` index vectors).
 //!
 //! Layout: the magic `\x93NUMPY`, version bytes `1 0`, a little-endian
 //! `u16` header length, then the header dict
@@ -21,6 +21,25 @@ pub fn encode(shape: &[usize], data: &[f64]) -> Vec<u8> {
         data.len(),
         "npy::encode: shape and data length"
     );
+    let mut out = header(shape, "<f8", 8 * data.len());
+    for v in data {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out
+}
+
+/// The `.npy` bytes of a vector of indices as little-endian `int64`
+/// (`'<i8'`, shape `(n,)`), e.g. a point-to-point map.
+pub fn encode_indices(v: &[usize]) -> Vec<u8> {
+    let mut out = header(&[v.len()], "<i8", 8 * v.len());
+    for &i in v {
+        out.extend_from_slice(&(i as i64).to_le_bytes());
+    }
+    out
+}
+
+/// Magic, version, length and the padded header dict, with room for `data_bytes`.
+fn header(shape: &[usize], descr: &str, data_bytes: usize) -> Vec<u8> {
     let shape_str = match shape {
         [n] => format!("({n},)"),
         _ => format!(
@@ -32,20 +51,18 @@ pub fn encode(shape: &[usize], data: &[f64]) -> Vec<u8> {
                 .join(", ")
         ),
     };
-    let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape_str}, }}");
+    let mut header =
+        format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape_str}, }}");
     let unpadded = MAGIC.len() + 2 + 2 + header.len() + 1;
     let pad = (64 - unpadded % 64) % 64;
     header.extend(std::iter::repeat_n(' ', pad));
     header.push('\n');
-    let mut out = Vec::with_capacity(MAGIC.len() + 4 + header.len() + 8 * data.len());
+    let mut out = Vec::with_capacity(MAGIC.len() + 4 + header.len() + data_bytes);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&[1, 0]);
-    // The header of an eigenvector file is far below 65,535 bytes.
+    // The header of an array of up to 2-D shape is far below 65,535 bytes.
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
-    for v in data {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
     out
 }
 
@@ -117,5 +134,19 @@ mod tests {
         let (shape, data) = decode(&v).unwrap();
         assert_eq!((shape, data), (vec![1], vec![0.5]));
         assert!(std::str::from_utf8(&v[10..]).unwrap_or("").is_empty() || v.len() == 64 + 8);
+    }
+
+    #[test]
+    fn index_vectors_are_int64() {
+        let bytes = encode_indices(&[3, 0, 7]);
+        let hlen = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        assert_eq!((10 + hlen) % 64, 0);
+        let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
+        assert!(header.contains("'descr': '<i8'") && header.contains("'shape': (3,)"));
+        let data: Vec<i64> = bytes[10 + hlen..]
+            .chunks_exact(8)
+            .map(|c| i64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(data, [3, 0, 7]);
     }
 }

@@ -6,6 +6,7 @@ use faer::{Mat, MatRef};
 
 use super::{fmap_from_p2p, p2p_from_fmap};
 use crate::error::AppsError;
+use crate::sample::random_subset;
 
 /// Parameters of [`icp_refine`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -86,17 +87,6 @@ impl Default for ZoomOutParams {
     }
 }
 
-/// A seeded random subset of `0..n` of size `min(count, n)`, ascending.
-fn subset(n: usize, count: usize, seed: u64) -> Vec<usize> {
-    let mut all: Vec<usize> = (0..n).collect();
-    if count < n {
-        cqhb_mesh::synthetic::Rng::new(seed).shuffle(&mut all);
-        all.truncate(count);
-        all.sort_unstable();
-    }
-    all
-}
-
 /// $\arg\min_C\lVert A C - B\rVert_F$ by the normal equations (`a` has
 /// many more rows than columns and full column rank on a vertex sample).
 fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, AppsError> {
@@ -150,8 +140,8 @@ pub fn zoomout(
     let mut c = fmap_12.to_owned();
     let mut k = k0;
     if let Some(count) = params.samples {
-        let s1 = subset(phi_1.nrows(), count, 1);
-        let s2 = subset(phi_2.nrows(), count, 2);
+        let s1 = random_subset(phi_1.nrows(), count, 1);
+        let s2 = random_subset(phi_2.nrows(), count, 2);
         let rows = |phi: MatRef<'_, f64>, idx: &[usize]| {
             Mat::from_fn(idx.len(), phi.ncols(), |i, j| phi[(idx[i], j)])
         };
