@@ -77,6 +77,45 @@ pub fn validate_options(o: &CoupleOptions, meshes: &[(String, &TriMesh)]) -> Res
     })
 }
 
+/// The index base of `--one-based`.
+pub fn index_base(one_based: bool) -> IndexBase {
+    if one_based {
+        IndexBase::One
+    } else {
+        IndexBase::Zero
+    }
+}
+
+/// A mesh read from `path`, with its display name for messages.
+pub fn read_named(path: &Path, format: Option<cqhb_mesh::Format>) -> Result<(String, TriMesh)> {
+    Ok((
+        path.display().to_string(),
+        cqhb_mesh::read_path(path, format)?,
+    ))
+}
+
+/// `couple.json` without the optimizer part (added by [`write_outputs`]).
+pub fn couple_report(
+    params: Value,
+    names: &[String],
+    bases: &[SpectralBasis],
+    coupled: &CoupledBases,
+    corrs: &[(Correspondence, String)],
+    eigensolve: f64,
+    t0: Instant,
+) -> Value {
+    json!({
+        "parameters": params,
+        "meshes": meshes_json(names, bases, coupled),
+        "couplings": couplings_json(corrs, coupled),
+        "timings_s": {
+            "eigensolve": eigensolve,
+            "optimize": coupled.optimize_seconds,
+            "total": t0.elapsed().as_secs_f64(),
+        },
+    })
+}
+
 /// One `--corr` value: `FILE` (two meshes) or `I:J:FILE`.
 fn parse_corr_spec(spec: &str, n_meshes: usize) -> Result<(usize, usize, String)> {
     let mut parts = spec.splitn(3, ':');
@@ -111,11 +150,7 @@ fn read_correspondences(
     args: &CoupleArgs,
     meshes: &[(String, TriMesh)],
 ) -> Result<Vec<(Correspondence, String)>> {
-    let base = if args.one_based {
-        IndexBase::One
-    } else {
-        IndexBase::Zero
-    };
+    let base = index_base(args.one_based);
     let mut out = Vec::new();
     for spec in &args.corr {
         let (i, j, file) = parse_corr_spec(spec, meshes.len())?;
@@ -379,10 +414,7 @@ pub fn run(args: CoupleArgs) -> Result<()> {
     let t0 = Instant::now();
     let mut meshes = Vec::with_capacity(args.meshes.len());
     for path in &args.meshes {
-        meshes.push((
-            path.display().to_string(),
-            cqhb_mesh::read_path(path, args.format)?,
-        ));
+        meshes.push(read_named(path, args.format)?);
     }
     let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
     let opts = validate_options(&args.options, &refs)?;
@@ -399,16 +431,7 @@ pub fn run(args: CoupleArgs) -> Result<()> {
         m.insert("one_based".into(), json!(args.one_based));
         m.insert("sample".into(), json!(args.sample));
     }
-    let report = json!({
-        "parameters": params,
-        "meshes": meshes_json(&names, &bases, &coupled),
-        "couplings": couplings_json(&corrs, &coupled),
-        "timings_s": {
-            "eigensolve": eigensolve,
-            "optimize": coupled.optimize_seconds,
-            "total": t0.elapsed().as_secs_f64(),
-        },
-    });
+    let report = couple_report(params, &names, &bases, &coupled, &corrs, eigensolve, t0);
     write_outputs(&args.out, &bases, &coupled, report)?;
     print_summary(&names, &coupled, &corrs);
     if !coupled.converged {
@@ -459,18 +482,10 @@ pub fn coupled_pair(
     sample: Option<usize>,
     options: &CoupleOptions,
 ) -> Result<CoupledPair> {
-    let read = |p: &Path| -> Result<(String, TriMesh)> {
-        Ok((p.display().to_string(), cqhb_mesh::read_path(p, None)?))
-    };
-    let meshes = [read(paths[0])?, read(paths[1])?];
+    let meshes = [read_named(paths[0], None)?, read_named(paths[1], None)?];
     let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
     let opts = validate_options(options, &refs)?;
-    let base = if one_based {
-        IndexBase::One
-    } else {
-        IndexBase::Zero
-    };
-    let mut pairs = read_pairs_spec(spec, base, [&meshes[0], &meshes[1]])?;
+    let mut pairs = read_pairs_spec(spec, index_base(one_based), [&meshes[0], &meshes[1]])?;
     if let Some(l) = sample {
         pairs = subsample(&pairs, &meshes[0].1, l);
     }

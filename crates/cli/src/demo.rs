@@ -26,8 +26,7 @@ use serde_json::json;
 
 use crate::args::DemoArgs;
 use crate::couple::{
-    compute_bases, couplings_json, meshes_json, not_converged, parameters_json, validate_options,
-    write_outputs,
+    compute_bases, couple_report, not_converged, parameters_json, validate_options, write_outputs,
 };
 
 /// How many coupled basis functions are written as coloured meshes.
@@ -109,16 +108,15 @@ pub fn run(args: DemoArgs) -> Result<()> {
     }
 
     let corrs = [(corr, "corr.txt".to_string())];
-    let report = json!({
-        "parameters": parameters_json(&opts),
-        "meshes": meshes_json(&names, &bases, &coupled),
-        "couplings": couplings_json(&corrs, &coupled),
-        "timings_s": {
-            "eigensolve": eigensolve,
-            "optimize": coupled.optimize_seconds,
-            "total": t0.elapsed().as_secs_f64(),
-        },
-    });
+    let report = couple_report(
+        parameters_json(&opts),
+        &names,
+        &bases,
+        &coupled,
+        &corrs,
+        eigensolve,
+        t0,
+    );
     write_outputs(dir, &bases, &coupled, report)?;
     let demo = json!({
         "level": args.level,

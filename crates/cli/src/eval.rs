@@ -4,7 +4,6 @@ use anyhow::Result;
 use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
 use cqhb_mesh::TriMesh;
-use cqhb_mesh::corr::IndexBase;
 use serde_json::{Value, json};
 
 use crate::args::EvalArgs;
@@ -32,19 +31,9 @@ pub fn evaluate(mesh_1: &TriMesh, p2p_21: &[usize], truth: &[[u32; 2]]) -> Resul
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let base = if args.one_based {
-        IndexBase::One
-    } else {
-        IndexBase::Zero
-    };
-    let m1 = (
-        args.mesh_1.display().to_string(),
-        cqhb_mesh::read_path(&args.mesh_1, args.format)?,
-    );
-    let m2 = (
-        args.mesh_2.display().to_string(),
-        cqhb_mesh::read_path(&args.mesh_2, args.format)?,
-    );
+    let base = crate::couple::index_base(args.one_based);
+    let m1 = crate::couple::read_named(&args.mesh_1, args.format)?;
+    let m2 = crate::couple::read_named(&args.mesh_2, args.format)?;
     let p2p: Vec<usize> =
         cqhb_mesh::corr::read_dense_map(&args.p2p, base, m2.1.n_vertices(), m1.1.n_vertices())?
             .into_iter()

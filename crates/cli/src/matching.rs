@@ -22,19 +22,9 @@ use crate::input_error;
 
 pub fn run(args: MatchArgs) -> Result<()> {
     let t0 = Instant::now();
-    let base = if args.one_based {
-        IndexBase::One
-    } else {
-        IndexBase::Zero
-    };
-    let m1 = (
-        args.mesh_1.display().to_string(),
-        cqhb_mesh::read_path(&args.mesh_1, args.format)?,
-    );
-    let m2 = (
-        args.mesh_2.display().to_string(),
-        cqhb_mesh::read_path(&args.mesh_2, args.format)?,
-    );
+    let base = crate::couple::index_base(args.one_based);
+    let m1 = crate::couple::read_named(&args.mesh_1, args.format)?;
+    let m2 = crate::couple::read_named(&args.mesh_2, args.format)?;
     let refs: Vec<(String, &TriMesh)> = vec![(m1.0.clone(), &m1.1), (m2.0.clone(), &m2.1)];
     let mut opts = validate_options(&args.options, &refs)?;
     let refine = match args.refine {

@@ -9,7 +9,7 @@ use cqhb_apps::similarity::{
     SimilarityParams, dissimilarity_matrix_with_progress, nearest_neighbor_accuracy,
 };
 use cqhb_mesh::TriMesh;
-use cqhb_mesh::corr::{IndexBase, read_index_list};
+use cqhb_mesh::corr::read_index_list;
 use serde_json::json;
 
 use crate::args::SimilarityArgs;
@@ -34,11 +34,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
             args.landmarks.len()
         ));
     }
-    let base = if args.one_based {
-        IndexBase::One
-    } else {
-        IndexBase::Zero
-    };
+    let base = crate::couple::index_base(args.one_based);
     let mut meshes = Vec::new();
     let mut landmarks = Vec::new();
     for (m, l) in args.meshes.iter().zip(&args.landmarks) {

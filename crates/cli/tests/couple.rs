@@ -361,6 +361,14 @@ fn positions(path: &Path) -> Vec<[f64; 3]> {
         .to_vec()
 }
 
+/// Largest coordinate difference of two position lists.
+fn max_abs_diff(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (0..3).map(|c| (p[c] - q[c]).abs()).fold(0.0, f64::max))
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn pose_transfer_edit_and_similarity_from_the_command_line() {
     let d = tmp_dir("apps");
@@ -389,11 +397,7 @@ fn pose_transfer_edit_and_similarity_from_the_command_line() {
         "--quiet",
     ]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    let err = positions(&same)
-        .iter()
-        .zip(positions(&m1))
-        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
-        .fold(0.0, f64::max);
+    let err = max_abs_diff(&positions(&same), &positions(&m1));
     assert!(err < 1e-9, "{err}");
     // Ellipsoid pose onto the bumpy sphere: a mesh with the target's connectivity.
     let posed = d.join("posed.obj");
@@ -417,18 +421,21 @@ fn pose_transfer_edit_and_similarity_from_the_command_line() {
     )
     .unwrap();
     let out = d.join("edit");
-    let r = cqhb(&[
-        "edit",
-        s(&m0),
-        s(&m1),
-        "--corr",
-        s(&corr),
-        "--anchors",
-        s(&anchors),
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let edit = || {
+        cqhb(&[
+            "edit",
+            s(&m0),
+            s(&m1),
+            "--corr",
+            s(&corr),
+            "--anchors",
+            s(&anchors),
+            "--out",
+            s(&out),
+            "--quiet",
+        ])
+    };
+    let r = edit();
     assert_eq!(r.code, 0, "{}", r.stderr);
     let (before, after) = (positions(&m0), positions(&out.join("edited_0.off")));
     for (v, dv) in [
@@ -443,25 +450,10 @@ fn pose_transfer_edit_and_similarity_from_the_command_line() {
             );
         }
     }
-    let moved = positions(&out.join("edited_1.off"))
-        .iter()
-        .zip(positions(&m1))
-        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max))
-        .fold(0.0, f64::max);
+    let moved = max_abs_diff(&positions(&out.join("edited_1.off")), &positions(&m1));
     assert!(moved > 0.01, "the coupled shape moves too: {moved}");
     std::fs::write(&anchors, "0 0.1 0\n").unwrap();
-    let r = cqhb(&[
-        "edit",
-        s(&m0),
-        s(&m1),
-        "--corr",
-        s(&corr),
-        "--anchors",
-        s(&anchors),
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let r = edit();
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("anchors.txt:1"), "{}", r.stderr);
     // Similarity of two classes of two shapes each (one connectivity, identity landmarks).
