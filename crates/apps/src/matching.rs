@@ -13,8 +13,8 @@ use crate::couple::{Correspondence, couple_bases};
 use crate::descriptors::{hks_default_times, landmark_heat_kernels};
 use crate::error::AppsError;
 use crate::fmap::{
-    FmapParams, IcpParams, ZoomOutParams, fmap_from_p2p, icp_refine, p2p_from_fmap,
-    solve_diagonal_fmap, solve_fmap, zoomout,
+    FmapParams, IcpParams, ZoomOutParams, fmap_from_p2p, icp_refine, multiplication_operator,
+    p2p_from_fmap, solve_diagonal_fmap, solve_fmap, zoomout,
 };
 use crate::sample::random_subset;
 
@@ -56,7 +56,12 @@ pub struct MatchParams {
     /// Coupling (with `couple.k` overwritten by `k`); default
     /// [`CoupleParams::new`].
     pub couple: CoupleParams,
-    /// Eq. 18's regularization (Laplacian method).
+    /// Eq. 18's regularization (Laplacian method). Default: Laplacian
+    /// commutativity $10^{-3}$ and descriptor commutativity 1 (pyFM's
+    /// `w_lap`, `w_dcomm`) with the landmark descriptors' multiplication
+    /// operators (a dense system of $k^2$ unknowns, so $k \le 50$). On TOSCA
+    /// human ↔ gorilla (25 points, k = 20) descriptor commutativity cut the
+    /// mean geodesic error from 0.185–0.209 to 0.093–0.096 (three pairs).
     pub fmap: FmapParams,
     /// Number of heat-kernel scales per landmark descriptor. Default 3,
     /// log-spaced over the middle of the HKS range
@@ -86,7 +91,10 @@ impl Default for MatchParams {
             refine: Refine::default(),
             k: 20,
             couple: CoupleParams::new(20),
-            fmap: FmapParams::default(),
+            fmap: FmapParams {
+                descriptor_commutativity: 1.0,
+                ..FmapParams::default()
+            },
             landmark_scales: 3,
             icp: IcpParams::default(),
             zoomout: ZoomOutParams {
@@ -129,14 +137,15 @@ pub struct MatchSeconds {
     pub refine: f64,
 }
 
-/// Landmark heat kernels of `basis` at `points`, normalized to unit
-/// $D$-norm per column, projected on `phi` ($D$-orthonormal): $\Phi^\top D F$.
+/// Landmark heat kernels $F$ of `basis` at `points`, normalized to unit
+/// $D$-norm per column, and their coefficients $\Phi^\top D F$ in `phi`
+/// ($D$-orthonormal): (coefficients, $F$).
 fn landmark_coefficients(
     basis: &SpectralBasis,
     phi: MatRef<'_, f64>,
     points: &[usize],
     times: &[f64],
-) -> Mat<f64> {
+) -> (Mat<f64>, Mat<f64>) {
     let mut f = landmark_heat_kernels(basis.values(), basis.vectors(), points, times);
     let df = mass_times(&basis.laplacian.mass, f.as_ref());
     for c in 0..f.ncols() {
@@ -150,7 +159,8 @@ fn landmark_coefficients(
             }
         }
     }
-    phi.transpose() * mass_times(&basis.laplacian.mass, f.as_ref()).as_ref()
+    let coefficients = phi.transpose() * mass_times(&basis.laplacian.mass, f.as_ref()).as_ref();
+    (coefficients, f)
 }
 
 /// Matches shape 2 to shape 1 from `pairs` (`[vertex of 1, vertex of 2]`):
@@ -232,18 +242,36 @@ pub fn match_shapes(
             Some(c) => (c.bases[0].as_ref(), c.bases[1].as_ref()),
             None => (b1.vectors().subcols(0, k), b2.vectors().subcols(0, k)),
         };
-        let a = landmark_coefficients(b1, phi_1, &p1, times);
-        let b = landmark_coefficients(b2, phi_2, &p2, times);
+        let (a, f1) = landmark_coefficients(b1, phi_1, &p1, times);
+        let (b, f2) = landmark_coefficients(b2, phi_2, &p2, times);
         let c = match params.method {
             MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
-            MatchMethod::Laplacian => solve_fmap(
-                a.as_ref(),
-                b.as_ref(),
-                &b1.values()[..k],
-                &b2.values()[..k],
-                &[],
-                &params.fmap,
-            )?,
+            MatchMethod::Laplacian => {
+                let ops = if params.fmap.descriptor_commutativity > 0.0 {
+                    let (m1, m2) = (b1.laplacian.mass.lumped(), b2.laplacian.mass.lumped());
+                    (0..f1.ncols())
+                        .map(|d| {
+                            let col = |f: &Mat<f64>| {
+                                (0..f.nrows()).map(|i| f[(i, d)]).collect::<Vec<_>>()
+                            };
+                            (
+                                multiplication_operator(phi_1, &m1, &col(&f1)),
+                                multiplication_operator(phi_2, &m2, &col(&f2)),
+                            )
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+                solve_fmap(
+                    a.as_ref(),
+                    b.as_ref(),
+                    &b1.values()[..k],
+                    &b2.values()[..k],
+                    &ops,
+                    &params.fmap,
+                )?
+            }
         };
         let p2p = p2p_from_fmap(c.as_ref(), phi_1, phi_2);
         fmap_seconds += t1.elapsed().as_secs_f64();

@@ -383,6 +383,13 @@ pub struct MatchArgs {
     /// Size of ZoomOut's final map (eigenpairs computed accordingly).
     #[arg(long, default_value_t = 60)]
     pub zoomout_k: usize,
+    /// Weight of descriptor commutativity in eq. 18 (Laplacian method; pyFM's
+    /// w_dcomm), 0 for off.
+    #[arg(long, default_value_t = 1.0)]
+    pub descriptor_commutativity: f64,
+    /// Weight of Laplacian commutativity in eq. 18 (Laplacian method; pyFM's w_lap).
+    #[arg(long, default_value_t = 1e-3)]
+    pub laplacian_commutativity: f64,
     /// Rounds of re-coupling from the map found (coupled method): the paper's
     /// loop rough correspondence → coupled bases → map → re-couple.
     #[arg(long, default_value_t = 0)]

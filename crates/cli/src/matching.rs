@@ -77,6 +77,10 @@ pub fn run(args: MatchArgs) -> Result<()> {
             k_final: args.zoomout_k,
             ..Default::default()
         },
+        fmap: cqhb_apps::fmap::FmapParams {
+            laplacian_commutativity: args.laplacian_commutativity,
+            descriptor_commutativity: args.descriptor_commutativity,
+        },
         recouple_rounds: args.recouple,
         recouple_points: args.recouple_points,
         ..MatchParams::default()

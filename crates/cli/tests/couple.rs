@@ -281,7 +281,7 @@ fn couple_cat_and_lion_with_the_markers() {
 
 /// `match` and `eval` on the demo pair (ellipsoid ↔ bumpy sphere with exact
 /// ground truth): both methods give a map; its evaluation by `eval` agrees
-/// with `match --truth`; the coupled method is the more accurate here.
+/// with `match --truth`.
 #[test]
 fn match_and_eval_on_the_demo_pair() {
     let d = tmp_dir("match");
@@ -335,8 +335,10 @@ fn match_and_eval_on_the_demo_pair() {
         println!("demo pair, {method}: mean geodesic error {e:.4}");
         errors.push(e);
     }
-    assert!(errors[0] < 0.2, "{errors:?}");
-    assert!(errors[0] < errors[1], "{errors:?}");
+    // Both give usable maps. (With descriptor commutativity, pyFM's default,
+    // the standard method in Laplacian bases is the more accurate here:
+    // 0.027 vs 0.14 — see the issue notes.)
+    assert!(errors.iter().all(|e| *e < 0.2), "{errors:?}");
     // A truth file past the end of a mesh is an input error naming the file.
     let bad = d.join("bad.txt");
     std::fs::write(&bad, "0 0\n0 5000\n").unwrap();
