@@ -390,3 +390,19 @@ fn draw_run(layer: &mut Image, run: &[[f32; 2]], width: f32, color: Rgba) {
         draw_polyline(layer, run, width, color);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nice_ticks_and_labels() {
+        let t = nice_ticks(0.0, 0.25, 6);
+        assert_eq!(t.len(), 6);
+        assert!((t[1] - 0.05).abs() < 1e-12 && (t[5] - 0.25).abs() < 1e-12);
+        assert_eq!(nice_ticks(0.0, 1.0, 6).len(), 6); // 0, 0.2, …, 1
+        assert_eq!(tick_label(0.05, 0.05), "0.05");
+        assert_eq!(tick_label(-0.0, 0.2), "0.0");
+        assert_eq!(nice_ticks(1.0, 1.0, 5), vec![1.0]);
+    }
+}
