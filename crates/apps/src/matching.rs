@@ -28,6 +28,10 @@ pub enum MatchMethod {
     /// The standard functional map (Ovsjanikov et al. 2012): eq. 18 in the
     /// first $k$ Laplacian eigenfunctions with Laplacian commutativity.
     Laplacian,
+    /// Beyond the paper: the full eq. 18 (descriptor preservation and
+    /// descriptor commutativity, no Laplacian term — $\hat\Phi^\top W\hat\Phi$
+    /// is not diagonal) in the coupled bases.
+    CoupledFull,
 }
 
 /// Refinement of the point-to-point map.
@@ -219,7 +223,7 @@ pub fn match_shapes(
     let (coupled, initial, first_p2p) = loop {
         let t0 = Instant::now();
         let coupled = match params.method {
-            MatchMethod::Coupled => {
+            MatchMethod::Coupled | MatchMethod::CoupledFull => {
                 let mut cp = params.couple;
                 cp.k = k;
                 let corr = Correspondence {
@@ -246,7 +250,7 @@ pub fn match_shapes(
         let (b, f2) = landmark_coefficients(b2, phi_2, &p2, times);
         let c = match params.method {
             MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
-            MatchMethod::Laplacian => {
+            MatchMethod::Laplacian | MatchMethod::CoupledFull => {
                 let ops = if params.fmap.descriptor_commutativity > 0.0 {
                     let (m1, m2) = (b1.laplacian.mass.lumped(), b2.laplacian.mass.lumped());
                     (0..f1.ncols())
@@ -263,13 +267,20 @@ pub fn match_shapes(
                 } else {
                     Vec::new()
                 };
+                let fmap = match params.method {
+                    MatchMethod::CoupledFull => FmapParams {
+                        laplacian_commutativity: 0.0,
+                        ..params.fmap
+                    },
+                    _ => params.fmap,
+                };
                 solve_fmap(
                     a.as_ref(),
                     b.as_ref(),
                     &b1.values()[..k],
                     &b2.values()[..k],
                     &ops,
-                    &params.fmap,
+                    &fmap,
                 )?
             }
         };

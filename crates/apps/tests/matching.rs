@@ -157,7 +157,11 @@ fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
         .step_by(7)
         .map(|v| [truth_21[v] as u32, v as u32])
         .collect();
-    for method in [MatchMethod::Coupled, MatchMethod::Laplacian] {
+    for method in [
+        MatchMethod::Coupled,
+        MatchMethod::Laplacian,
+        MatchMethod::CoupledFull,
+    ] {
         for refine in [Refine::None, Refine::Icp, Refine::ZoomOut] {
             let params = MatchParams {
                 method,

@@ -346,6 +346,8 @@ pub enum MethodArg {
     /// Eq. 18: the standard functional map in Laplacian eigenbases, the
     /// correspondences turned into landmark descriptors.
     Laplacian,
+    /// Beyond the paper: eq. 18 with descriptor commutativity in coupled bases.
+    CoupledFull,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

@@ -69,6 +69,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         method: match args.method {
             MethodArg::Coupled => MatchMethod::Coupled,
             MethodArg::Laplacian => MatchMethod::Laplacian,
+            MethodArg::CoupledFull => MatchMethod::CoupledFull,
         },
         refine,
         k: opts.couple.k,
