@@ -53,6 +53,9 @@ pub enum Command {
     /// Dissimilarity matrix of a collection from joint diagonalization of
     /// every pair (Fig. 9), with nearest-neighbour class accuracy.
     Similarity(SimilarityArgs),
+    /// Renders a mesh (optionally coloured by a per-vertex field) to PNG,
+    /// headless: hot (red) positive, cold (blue) negative.
+    Render(RenderArgs),
 }
 
 /// Parses a mesh format name (`off`, `obj`, `ply`, `stl`, `gltf`, `glb`), for overriding a file extension.
@@ -525,4 +528,47 @@ pub struct SimilarityArgs {
     /// Output folder: dissimilarity.npy, dissimilarity.csv, similarity.json.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ViewArg {
+    /// Looking along +y, z up.
+    Front,
+    /// Looking along −y, z up.
+    Back,
+    /// Looking along +x, z up.
+    Left,
+    /// Looking along −x, z up.
+    Right,
+    /// Looking down −z, y up.
+    Top,
+    /// Looking along −z, y up (meshes modelled y-up, like most scanned data).
+    FrontYUp,
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The mesh.
+    pub mesh: PathBuf,
+    /// Per-vertex field: a float64 `.npy` (a vector, or an n × k matrix with --column).
+    #[arg(long)]
+    pub field: Option<PathBuf>,
+    /// Column of a matrix --field (e.g. the j-th basis function of coupled_0.npy).
+    #[arg(long, default_value_t = 0)]
+    pub column: usize,
+    /// Views, one panel each (comma separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "front-y-up")]
+    pub view: Vec<ViewArg>,
+    /// Panel width in pixels.
+    #[arg(long, default_value_t = 800)]
+    pub width: u32,
+    /// Panel height in pixels.
+    #[arg(long, default_value_t = 600)]
+    pub height: u32,
+    /// Output PNG (written atomically).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Read the mesh as this format, overriding the extension.
+    #[arg(long, value_parser = parse_format)]
+    pub format: Option<Format>,
 }

@@ -9,8 +9,10 @@
 //! pairs, for `cqhb match --truth` and `cqhb eval --truth`), the outputs of `cqhb couple`
 //! (`coupled_I.npy`, `coeffs_I.npy`, `evals_I.npy`, `couple.json`), the
 //! first coupled basis functions as coloured meshes for any glTF viewer
-//! (`coupled_I_fJ.glb`, diverging colormap, red positive, blue negative) and
-//! `demo.json` with the functional-map diagonality.
+//! (`coupled_I_fJ.glb`, diverging colormap, red positive, blue negative),
+//! the pictures `demo.png` (coupled functions 1–4 on both shapes) and
+//! `fmap.png` (the true functional map in the eigenbases and in the coupled
+//! bases), and `demo.json` with the functional-map diagonality.
 
 use std::time::Instant;
 
@@ -107,6 +109,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         }
     }
 
+    write_pictures(dir, &pair.meshes, &coupled.bases, [&c_eig, &c_coupled])?;
+
     let corrs = [(corr, "corr.txt".to_string())];
     let report = couple_report(
         parameters_json(&opts),
@@ -159,5 +163,59 @@ pub fn run(args: DemoArgs) -> Result<()> {
     if !coupled.converged {
         return Err(not_converged(dir, &coupled));
     }
+    Ok(())
+}
+
+/// `demo.png`: coupled functions 1–4 on both shapes (rows: shape 0, shape 1),
+/// the same colour for the same coefficient on both; `fmap.png`: the
+/// functional map of the true correspondence in the eigenbases and in the
+/// coupled bases.
+fn write_pictures(
+    dir: &std::path::Path,
+    meshes: &[TriMesh; 2],
+    bases: &[faer::Mat<f64>],
+    fmaps: [&faer::Mat<f64>; 2],
+) -> Result<()> {
+    use cqhb_render::layout::{Grid, Panel};
+    use cqhb_render::{Camera, HeatmapParams, MeshParams, render_heatmap, render_mesh};
+    let (w, h) = (240, 200);
+    let params = MeshParams {
+        width: w,
+        height: h,
+        ..MeshParams::default()
+    };
+    let functions = PICTURED_FUNCTIONS.min(bases[0].ncols().saturating_sub(1));
+    let mut panels = Vec::new();
+    for (i, (mesh, phi)) in meshes.iter().zip(bases).enumerate() {
+        for j in 1..=functions {
+            let values: Vec<f64> = (0..phi.nrows()).map(|v| phi[(v, j)]).collect();
+            let image = render_mesh(mesh, Some(&values), &Camera::front(), &params)?;
+            panels.push(Panel::new(image, format!("shape {i}, fn {j}")));
+        }
+    }
+    Grid::new(functions.max(1), w, h)
+        .compose(&panels)?
+        .save_png(dir.join("demo.png"))?;
+    let mut maps = Vec::new();
+    for (c, title) in fmaps
+        .iter()
+        .zip(["fmap_01, eigenbases", "fmap_01, coupled bases"])
+    {
+        let values: Vec<f64> = (0..c.nrows())
+            .flat_map(|r| (0..c.ncols()).map(move |q| c[(r, q)]))
+            .collect();
+        let hp = HeatmapParams {
+            width: 360,
+            height: 320,
+            ..HeatmapParams::default()
+        };
+        maps.push(Panel::new(
+            render_heatmap(&values, c.nrows(), c.ncols(), &hp)?,
+            title,
+        ));
+    }
+    Grid::new(2, 360, 320)
+        .compose(&maps)?
+        .save_png(dir.join("fmap.png"))?;
     Ok(())
 }

@@ -21,6 +21,7 @@ mod info;
 mod laplacian;
 mod matching;
 mod pose;
+mod render;
 mod similarity;
 
 use std::process::ExitCode;
@@ -59,6 +60,7 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::PoseTransfer(a) => pose::run(a),
         args::Command::Edit(a) => edit::run(a),
         args::Command::Similarity(a) => similarity::run(a),
+        args::Command::Render(a) => render::run(a),
     }
 }
 
@@ -95,6 +97,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.is::<cqhb_mesh::MeshError>()
             || c.is::<cqhb_mesh::synthetic::SyntheticError>()
             || c.is::<cqhb_laplacian::LaplacianError>()
+            || c.is::<cqhb_render::RenderError>()
             || c.downcast_ref::<cqhb_lanczos::EigenError>()
                 .is_some_and(is_input_eigen_error)
             || c.downcast_ref::<cqhb_joint::JointError>()

@@ -71,6 +71,46 @@ fn demo_couples_the_builtin_pair_and_diagonalizes_the_true_functional_map() {
         assert_eq!(read_npy(&out.join(format!("evals_{i}.npy"))).0, [40]);
         assert!(out.join(format!("coupled_{i}_f1.glb")).is_file());
     }
+    for png in ["demo.png", "fmap.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{png}");
+    }
+    // `render` draws one of the coupled functions; bad columns are input errors.
+    let picture = d.join("f2.png");
+    let (mesh, field) = (out.join("shape_1.off"), out.join("coupled_1.npy"));
+    let r = cqhb(&[
+        "render",
+        s(&mesh),
+        "--field",
+        s(&field),
+        "--column",
+        "2",
+        "--view",
+        "front,top",
+        "--width",
+        "200",
+        "--height",
+        "150",
+        "--out",
+        s(&picture),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let bytes = std::fs::read(&picture).unwrap();
+    // IHDR: width and height, big endian, at bytes 16..24
+    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    assert!((400..500).contains(&width), "two 200-pixel panels side by side: {width}");
+    let r = cqhb(&[
+        "render",
+        s(&mesh),
+        "--field",
+        s(&field),
+        "--column",
+        "20",
+        "--out",
+        s(&picture),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("--column 20"), "{}", r.stderr);
     let c = &report["couplings"][0];
     assert_eq!(c["points"], 20);
     let res = &c["coupling_residual"];
