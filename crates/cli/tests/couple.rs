@@ -98,7 +98,10 @@ fn demo_couples_the_builtin_pair_and_diagonalizes_the_true_functional_map() {
     let bytes = std::fs::read(&picture).unwrap();
     // IHDR: width and height, big endian, at bytes 16..24
     let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
-    assert!((400..500).contains(&width), "two 200-pixel panels side by side: {width}");
+    assert!(
+        (400..500).contains(&width),
+        "two 200-pixel panels side by side: {width}"
+    );
     let r = cqhb(&[
         "render",
         s(&mesh),
