@@ -9,7 +9,12 @@
 //!   know which benchmark meshes are non-manifold, open or dirty before they
 //!   feed them to an algorithm. `--check` fails when the committed file is
 //!   stale instead of writing it.
+//! - `reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]`: the
+//!   paper's figures ([`figures`]); by default into `docs/figures/` with
+//!   `docs/FIGURES.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod figures;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -23,8 +28,12 @@ fn main() -> Result<()> {
     let rest: Vec<String> = args.collect();
     match task.as_str() {
         "data-report" => data_report(&rest),
+        "reproduce-figures" => reproduce_figures(&rest),
         "" | "help" | "--help" | "-h" => {
             println!("usage: cargo xtask data-report [--data DIR] [--check]");
+            println!(
+                "       cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]"
+            );
             Ok(())
         }
         other => bail!("unknown task {other:?}; try `cargo xtask help`"),
@@ -106,4 +115,54 @@ fn summarize(r: &cqhb_mesh::validate::ValidationReport) -> String {
     } else {
         parts.join("; ")
     }
+}
+
+fn reproduce_figures(args: &[String]) -> Result<()> {
+    let root = cqhb_testdata::workspace_root();
+    let default_out = root.join("docs/figures");
+    let (mut data, mut out, mut only, mut quick) = (None::<PathBuf>, None::<PathBuf>, None, false);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--data" => data = Some(it.next().context("--data needs a folder")?.into()),
+            "--out" => out = Some(it.next().context("--out needs a folder")?.into()),
+            "--only" => {
+                let n = it.next().context("--only needs a figure number")?;
+                only = Some(
+                    n.parse::<u32>()
+                        .with_context(|| format!("--only {n:?}: a figure number"))?,
+                );
+            }
+            "--quick" => quick = true,
+            other => bail!("unknown option {other:?}"),
+        }
+    }
+    let data = match data.or_else(cqhb_testdata::data_dir) {
+        Some(d) => d,
+        None => bail!(
+            "no shared data: pass --data DIR or set {}",
+            cqhb_testdata::DATA_ENV
+        ),
+    };
+    let out = out.unwrap_or(default_out.clone());
+    let t = std::time::Instant::now();
+    let options = figures::Options {
+        out: out.clone(),
+        quick,
+    };
+    let figs = figures::run(&data, &options, only)?;
+    for f in &figs {
+        println!("figure {}: {} — {}", f.number, f.png.display(), f.claim);
+    }
+    // The committed docs/FIGURES.md only comes from a full run into docs/figures.
+    let md_dir = if out == default_out && !quick && only.is_none() {
+        root.join("docs")
+    } else {
+        out.clone()
+    };
+    let md = figures::markdown(&figs, &md_dir, t.elapsed().as_secs_f64())?;
+    let md_path = md_dir.join("FIGURES.md");
+    cqhb_mesh::io::write_atomic(&md_path, md.as_bytes())?;
+    println!("{} ({:.0} s)", md_path.display(), t.elapsed().as_secs_f64());
+    Ok(())
 }
