@@ -105,14 +105,33 @@ pub struct CoupledProblem {
     preconditioner: Option<Preconditioner>,
 }
 
-/// Per column $j$ of the stacked variable $[A_1; \dots; A_N]$, a Cholesky
-/// factor of $K_j = 2\mu\sum_e v_{e,j}^2 J_e^\top J_e + \operatorname{diag}(c_{\cdot j}) + \delta I$.
+/// Per column $j$ of the stacked variable $[A_1; \dots; A_N]$, the inverse
+/// of $K_j = 2\mu\sum_e v_{e,j}^2 J_e^\top J_e + \operatorname{diag}(c_{\cdot j}) + \delta I$.
 #[derive(Clone, Debug)]
 struct Preconditioner {
     offsets: Vec<usize>,
+    kind: PreconditionerKind,
+}
+
+#[derive(Clone, Debug)]
+enum PreconditionerKind {
     /// $K_j^{-1}$, explicit: one small matrix-vector product per column is
     /// several times faster than two triangular solves at these sizes.
-    inverses: Vec<Mat<f64>>,
+    Dense(Vec<Mat<f64>>),
+    /// Woodbury form, when the stacked coupling rows $J$ ($L\times n$) are
+    /// fewer than the unknowns: with $E_j = \operatorname{diag}(c_{\cdot j}) + \delta I$
+    /// and $S_j = \operatorname{diag}(\sqrt{2\mu}\,v_{e,j})$ per row,
+    /// $K_j^{-1} = E_j^{-1} - E_j^{-1}J^\top C_j J E_j^{-1}$,
+    /// $C_j = S_j(I + S_j J E_j^{-1} J^\top S_j)^{-1}S_j$ ($L\times L$).
+    /// The products with $J$ and $J^\top$ run for all columns at once.
+    LowRank {
+        /// $J$, $L \times n$.
+        rows: Mat<f64>,
+        /// $E_j^{-1}$, $n \times k$.
+        inv_diag: Mat<f64>,
+        /// $C_j$ per column.
+        cores: Vec<Mat<f64>>,
+    },
 }
 
 impl CoupledProblem {
@@ -191,7 +210,7 @@ impl CoupledProblem {
             .map(|s| Stiefel::new(s.k_prime(), k))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| JointError::InvalidParams("k must satisfy 1 <= k <= k'"))?;
-        let preconditioner = build_preconditioner(&evals, &edges, k, mu);
+        let preconditioner = build_preconditioner(&evals, &edges, k, mu, true);
         Ok(Self {
             preconditioner,
             k,
@@ -324,37 +343,7 @@ impl Cost for CoupledProblem {
         let Some(p) = &self.preconditioner else {
             return false;
         };
-        let n = p.offsets[p.offsets.len() - 1];
-        let r = vectors.len();
-        // Column j of every factor of every vector, stacked: n × r.
-        let mut rhs = Mat::<f64>::zeros(n, r);
-        let mut out = Mat::<f64>::zeros(n, r);
-        for (j, inv) in p.inverses.iter().enumerate() {
-            for (c, v) in vectors.iter().enumerate() {
-                let col = rhs.col_as_slice_mut(c);
-                for s in 0..p.offsets.len() - 1 {
-                    let rows = p.offsets[s + 1] - p.offsets[s];
-                    let base = p.offsets[s] * self.k + j * rows;
-                    col[p.offsets[s]..p.offsets[s + 1]].copy_from_slice(&v[base..base + rows]);
-                }
-            }
-            faer::linalg::matmul::matmul(
-                out.as_mut(),
-                faer::Accum::Replace,
-                inv.as_ref(),
-                rhs.as_ref(),
-                1.0,
-                faer::Par::Seq,
-            );
-            for (c, v) in vectors.iter_mut().enumerate() {
-                let col = out.col_as_slice(c);
-                for s in 0..p.offsets.len() - 1 {
-                    let rows = p.offsets[s + 1] - p.offsets[s];
-                    let base = p.offsets[s] * self.k + j * rows;
-                    v[base..base + rows].copy_from_slice(&col[p.offsets[s]..p.offsets[s + 1]]);
-                }
-            }
-        }
+        p.apply(self.k, vectors);
         true
     }
 
@@ -363,30 +352,138 @@ impl Cost for CoupledProblem {
             return false;
         };
         let n = p.offsets[p.offsets.len() - 1];
-        let mut stacked = Mat::<f64>::zeros(n, self.k);
+        let mut flat = vec![0.0; n * self.k];
         for (s, m) in xi.iter().enumerate() {
-            stacked
-                .as_mut()
-                .submatrix_mut(p.offsets[s], 0, m.nrows(), self.k)
-                .copy_from(m.as_ref());
-        }
-        let mut out = Mat::<f64>::zeros(n, self.k);
-        for (j, inv) in p.inverses.iter().enumerate() {
-            faer::linalg::matmul::matmul(
-                out.as_mut().subcols_mut(j, 1),
-                faer::Accum::Replace,
-                inv.as_ref(),
-                stacked.as_ref().subcols(j, 1),
-                1.0,
-                faer::Par::Seq,
-            );
-        }
-        for (s, m) in xi.iter_mut().enumerate() {
+            let base = p.offsets[s] * self.k;
             let rows = m.nrows();
-            m.as_mut()
-                .copy_from(out.as_ref().submatrix(p.offsets[s], 0, rows, self.k));
+            for j in 0..self.k {
+                flat[base + j * rows..base + (j + 1) * rows].copy_from_slice(m.col_as_slice(j));
+            }
+        }
+        p.apply(self.k, &mut [&mut flat]);
+        for (s, m) in xi.iter_mut().enumerate() {
+            let base = p.offsets[s] * self.k;
+            let rows = m.nrows();
+            for j in 0..self.k {
+                m.col_as_slice_mut(j)
+                    .copy_from_slice(&flat[base + j * rows..base + (j + 1) * rows]);
+            }
         }
         true
+    }
+}
+
+impl Preconditioner {
+    /// Copies column `j` of every factor of the flat `v` into `col` (length $n$).
+    fn gather(&self, k: usize, v: &[f64], j: usize, col: &mut [f64]) {
+        for s in 0..self.offsets.len() - 1 {
+            let (o0, o1) = (self.offsets[s], self.offsets[s + 1]);
+            let rows = o1 - o0;
+            let base = o0 * k + j * rows;
+            col[o0..o1].copy_from_slice(&v[base..base + rows]);
+        }
+    }
+
+    /// The inverse of [`Preconditioner::gather`].
+    fn scatter(&self, k: usize, col: &[f64], j: usize, v: &mut [f64]) {
+        for s in 0..self.offsets.len() - 1 {
+            let (o0, o1) = (self.offsets[s], self.offsets[s + 1]);
+            let rows = o1 - o0;
+            let base = o0 * k + j * rows;
+            v[base..base + rows].copy_from_slice(&col[o0..o1]);
+        }
+    }
+
+    /// Applies $K_j^{-1}$ to column $j$ of every factor of every flat vector.
+    fn apply(&self, k: usize, vectors: &mut [&mut [f64]]) {
+        use faer::linalg::matmul::matmul;
+        use faer::{Accum, Par};
+        let n = self.offsets[self.offsets.len() - 1];
+        let r = vectors.len();
+        match &self.kind {
+            PreconditionerKind::Dense(inverses) => {
+                // Column j of every factor of every vector, stacked: n × r.
+                let mut rhs = Mat::<f64>::zeros(n, r);
+                let mut out = Mat::<f64>::zeros(n, r);
+                for (j, inv) in inverses.iter().enumerate() {
+                    for (c, v) in vectors.iter().enumerate() {
+                        self.gather(k, v, j, rhs.col_as_slice_mut(c));
+                    }
+                    matmul(
+                        out.as_mut(),
+                        Accum::Replace,
+                        inv.as_ref(),
+                        rhs.as_ref(),
+                        1.0,
+                        Par::Seq,
+                    );
+                    for (c, v) in vectors.iter_mut().enumerate() {
+                        self.scatter(k, out.col_as_slice(c), j, v);
+                    }
+                }
+            }
+            PreconditionerKind::LowRank {
+                rows,
+                inv_diag,
+                cores,
+            } => {
+                let l = rows.nrows();
+                // X = E⁻¹ v, column j·r + c for column j of vector c: n × kr.
+                let mut x = Mat::<f64>::zeros(n, k * r);
+                for (c, v) in vectors.iter().enumerate() {
+                    for j in 0..k {
+                        let col = x.col_as_slice_mut(j * r + c);
+                        self.gather(k, v, j, col);
+                        for (xi, d) in col.iter_mut().zip(inv_diag.col_as_slice(j)) {
+                            *xi *= d;
+                        }
+                    }
+                }
+                let mut z = Mat::<f64>::zeros(l, k * r);
+                matmul(
+                    z.as_mut(),
+                    Accum::Replace,
+                    rows.as_ref(),
+                    x.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                let mut t = Mat::<f64>::zeros(l, k * r);
+                for (j, core) in cores.iter().enumerate() {
+                    matmul(
+                        t.as_mut().subcols_mut(j * r, r),
+                        Accum::Replace,
+                        core.as_ref(),
+                        z.as_ref().subcols(j * r, r),
+                        1.0,
+                        Par::Seq,
+                    );
+                }
+                let mut y = Mat::<f64>::zeros(n, k * r);
+                matmul(
+                    y.as_mut(),
+                    Accum::Replace,
+                    rows.as_ref().transpose(),
+                    t.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for (c, v) in vectors.iter_mut().enumerate() {
+                    for j in 0..k {
+                        let cc = j * r + c;
+                        let col = x.col_as_slice_mut(cc);
+                        for ((xi, yi), d) in col
+                            .iter_mut()
+                            .zip(y.col_as_slice(cc))
+                            .zip(inv_diag.col_as_slice(j))
+                        {
+                            *xi -= d * yi;
+                        }
+                        self.scatter(k, col, j, v);
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -399,11 +496,13 @@ impl Cost for CoupledProblem {
 /// $s$ (the curvature of a rotation of $\phi_j$ towards $\phi_i$), plus
 /// $\delta = 10^{-3}\operatorname{tr}(K_j)/n$ to keep it definite. `None`
 /// when a factorization fails (the optimizer then runs unpreconditioned).
+/// With `low_rank`, the Woodbury form when it applies.
 fn build_preconditioner(
     evals: &[Vec<f64>],
     edges: &[Edge],
     k: usize,
     mu: f64,
+    low_rank: bool,
 ) -> Option<Preconditioner> {
     let mut offsets = Vec::with_capacity(evals.len() + 1);
     let mut n = 0;
@@ -412,6 +511,11 @@ fn build_preconditioner(
         n += e.len();
     }
     offsets.push(n);
+    if low_rank {
+        if let Some(p) = build_low_rank(evals, edges, &offsets, k, mu) {
+            return Some(p);
+        }
+    }
     // Gram blocks per edge: RᵀR of both sides and the cross term.
     let grams: Vec<[Mat<f64>; 3]> = edges
         .iter()
@@ -465,7 +569,115 @@ fn build_preconditioner(
     }
     Some(Preconditioner {
         offsets,
-        inverses: factors,
+        kind: PreconditionerKind::Dense(factors),
+    })
+}
+
+/// The Woodbury form of [`build_preconditioner`] (same $K_j$), for
+/// $L = \sum_e l_e < n$; `None` when it does not apply or a factorization fails.
+fn build_low_rank(
+    evals: &[Vec<f64>],
+    edges: &[Edge],
+    offsets: &[usize],
+    k: usize,
+    mu: f64,
+) -> Option<Preconditioner> {
+    let n = offsets[offsets.len() - 1];
+    let l: usize = edges.iter().map(|e| e.rows_source.nrows()).sum();
+    if l == 0 || l >= n {
+        return None;
+    }
+    // J: per edge, [α PΦ_s, −β QΦ_t] in the columns of s and t.
+    let mut rows = Mat::<f64>::zeros(l, n);
+    let mut edge_of_row = Vec::with_capacity(l);
+    let mut r0 = 0;
+    for (index, e) in edges.iter().enumerate() {
+        let le = e.rows_source.nrows();
+        let (os, ot) = (offsets[e.source], offsets[e.target]);
+        for b in 0..e.rows_source.ncols() {
+            for a in 0..le {
+                rows[(r0 + a, os + b)] = e.rows_source[(a, b)];
+            }
+        }
+        for b in 0..e.rows_target.ncols() {
+            for a in 0..le {
+                rows[(r0 + a, ot + b)] = -e.rows_target[(a, b)];
+            }
+        }
+        edge_of_row.extend(std::iter::repeat_n(index, le));
+        r0 += le;
+    }
+    // Squared norms of the columns of J per edge, for tr(K_j).
+    let energies: Vec<f64> = edges
+        .iter()
+        .map(|e| {
+            crate::linalg::norm2(e.rows_source.as_ref())
+                + crate::linalg::norm2(e.rows_target.as_ref())
+        })
+        .collect();
+    let mut inv_diag = Mat::<f64>::zeros(n, k);
+    let mut cores = Vec::with_capacity(k);
+    let mut scaled = Mat::<f64>::zeros(l, n);
+    let mut m = Mat::<f64>::zeros(l, l);
+    for j in 0..k {
+        let w: Vec<f64> = edges
+            .iter()
+            .map(|e| 2.0 * mu * e.v2.as_ref().map_or(1.0, |v| v[j]))
+            .collect();
+        let mut trace: f64 = w.iter().zip(&energies).map(|(w, e)| w * e).sum();
+        let diag = inv_diag.col_as_slice_mut(j);
+        for (s, ev) in evals.iter().enumerate() {
+            for (i, li) in ev.iter().enumerate() {
+                let d = li - ev[j];
+                diag[offsets[s] + i] = 2.0 * d * d;
+                trace += 2.0 * d * d;
+            }
+        }
+        let delta = 1e-3 * trace / n as f64 + f64::MIN_POSITIVE;
+        for d in diag.iter_mut() {
+            *d = 1.0 / (*d + delta);
+            if !d.is_finite() {
+                return None;
+            }
+        }
+        // S J E⁻¹ and M = I + S J E⁻¹ Jᵀ S.
+        let sqrt_w: Vec<f64> = edge_of_row.iter().map(|&e| w[e].max(0.0).sqrt()).collect();
+        for c in 0..n {
+            let d = diag[c];
+            for a in 0..l {
+                scaled[(a, c)] = sqrt_w[a] * rows[(a, c)] * d;
+            }
+        }
+        faer::linalg::matmul::matmul(
+            m.as_mut(),
+            faer::Accum::Replace,
+            scaled.as_ref(),
+            rows.as_ref().transpose(),
+            1.0,
+            faer::Par::Seq,
+        );
+        for b in 0..l {
+            for a in 0..l {
+                m[(a, b)] *= sqrt_w[b];
+            }
+            m[(b, b)] += 1.0;
+        }
+        let llt = m.llt(faer::Side::Lower).ok()?;
+        let mut core = faer::linalg::solvers::DenseSolveCore::inverse(&llt);
+        for b in 0..l {
+            for a in 0..l {
+                core[(a, b)] *= sqrt_w[a] * sqrt_w[b];
+            }
+        }
+        cores.push(core);
+    }
+    Some(Preconditioner {
+        offsets: offsets.to_vec(),
+        kind: PreconditionerKind::LowRank {
+            rows,
+            inv_diag,
+            cores,
+        },
     })
 }
 
@@ -478,5 +690,46 @@ fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
     } else {
         let (a, b) = v.split_at_mut(i);
         (&mut b[0], &mut a[j])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Woodbury form applies the same $K_j^{-1}$ as the explicit inverses.
+    #[test]
+    fn low_rank_preconditioner_matches_dense() {
+        let (kp, k, l) = (9, 4, 5);
+        let mut state = 12345_u64;
+        let mut rand = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let evals: Vec<Vec<f64>> = (0..2)
+            .map(|s| (0..kp).map(|i| (i + s) as f64 / kp as f64).collect())
+            .collect();
+        let edges = vec![Edge {
+            source: 0,
+            target: 1,
+            rows_source: Mat::from_fn(l, kp, |_, _| rand()),
+            rows_target: Mat::from_fn(l, kp, |_, _| rand()),
+            v2: Some((0..k).map(|j| 0.5 + j as f64).collect()),
+        }];
+        let dense = build_preconditioner(&evals, &edges, k, 0.7, false).expect("dense");
+        let low = build_preconditioner(&evals, &edges, k, 0.7, true).expect("low rank");
+        assert!(matches!(low.kind, PreconditionerKind::LowRank { .. }));
+        assert!(matches!(dense.kind, PreconditionerKind::Dense(_)));
+        let v: Vec<f64> = (0..2 * kp * k).map(|_| rand()).collect();
+        let w: Vec<f64> = (0..2 * kp * k).map(|_| rand()).collect();
+        let (mut a, mut b) = (v.clone(), w.clone());
+        dense.apply(k, &mut [&mut a, &mut b]);
+        let (mut c, mut d) = (v, w);
+        low.apply(k, &mut [&mut c, &mut d]);
+        for (x, y) in a.iter().chain(&b).zip(c.iter().chain(&d)) {
+            assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{x} vs {y}");
+        }
     }
 }
