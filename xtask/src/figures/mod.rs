@@ -84,10 +84,8 @@ pub fn run(data: &Path, options: &Options, only: Option<u32>) -> Result<Vec<Figu
         seconds.push((number, t.elapsed().as_secs_f64()));
         out.push(fig);
     }
-    if let Some(n) = only {
-        if out.is_empty() {
-            bail!("figure {n} is not reproduced yet (reproduced: 1, 2, 4, 9)");
-        }
+    if let Some(n) = only.filter(|_| out.is_empty()) {
+        bail!("figure {n} is not reproduced yet (reproduced: 1, 2, 4, 9)");
     }
     let json = json!({
         "quick": options.quick,
