@@ -90,6 +90,37 @@ pub(crate) fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
     }
 }
 
+/// $y \leftarrow y + \alpha x$, then returns $\langle z, y\rangle$ (one pass).
+pub(crate) fn axpy_dot(y: &mut [f64], alpha: f64, x: &[f64], z: &[f64]) -> f64 {
+    const LANES: usize = 8;
+    assert!(x.len() == y.len() && z.len() == y.len());
+    let mut acc = [0.0; LANES];
+    let split = y.len() - y.len() % LANES;
+    let (yh, yt) = y.split_at_mut(split);
+    for ((yc, xc), zc) in yh
+        .chunks_exact_mut(LANES)
+        .zip(x.chunks_exact(LANES))
+        .zip(z.chunks_exact(LANES))
+    {
+        for l in 0..LANES {
+            yc[l] += alpha * xc[l];
+            acc[l] += zc[l] * yc[l];
+        }
+    }
+    let mut tail = 0.0;
+    for ((y, x), z) in yt.iter_mut().zip(&x[split..]).zip(&z[split..]) {
+        *y += alpha * x;
+        tail += z * *y;
+    }
+    let pairs = [
+        acc[0] + acc[4],
+        acc[1] + acc[5],
+        acc[2] + acc[6],
+        acc[3] + acc[7],
+    ];
+    (pairs[0] + pairs[2]) + (pairs[1] + pairs[3]) + tail
+}
+
 /// $y \leftarrow \alpha y$.
 pub(crate) fn scale(y: &mut [f64], alpha: f64) {
     for y in y.iter_mut() {

@@ -369,10 +369,18 @@ fn two_loop<C: Cost + ?Sized>(
     };
     let q = d;
     q.copy_from_slice(&cur.grad);
-    for (i, pair) in pairs.iter().enumerate().rev() {
-        let a = pair.rho * flat::dot(&pair.s, q);
-        alpha[i] = a;
-        flat::axpy(q, -a, &pair.y);
+    // First loop, each update of q fused with the next pair's dot product.
+    if let Some(last) = pairs.back() {
+        let mut a = last.rho * flat::dot(&last.s, q);
+        for i in (0..m).rev() {
+            alpha[i] = a;
+            if i > 0 {
+                let next = &pairs[i - 1];
+                a = next.rho * flat::axpy_dot(q, -alpha[i], &pairs[i].y, &next.s);
+            } else {
+                flat::axpy(q, -alpha[i], &pairs[i].y);
+            }
+        }
     }
     if let Some(last) = pairs.back_mut() {
         if preconditioned {
@@ -395,9 +403,17 @@ fn two_loop<C: Cost + ?Sized>(
             flat::scale(q, g);
         }
     }
-    for (i, pair) in pairs.iter().enumerate() {
-        let b = pair.rho * flat::dot(&pair.y, q);
-        flat::axpy(q, alpha[i] - b, &pair.s);
+    // Second loop, fused likewise.
+    if let Some(first) = pairs.front() {
+        let mut b = first.rho * flat::dot(&first.y, q);
+        for i in 0..m {
+            if i + 1 < m {
+                let next = &pairs[i + 1];
+                b = next.rho * flat::axpy_dot(q, alpha[i] - b, &pairs[i].s, &next.y);
+            } else {
+                flat::axpy(q, alpha[i] - b, &pairs[i].s);
+            }
+        }
     }
     flat::project(layout, &cur.x, q, scratch);
     flat::scale(q, -1.0);

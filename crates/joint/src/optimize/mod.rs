@@ -44,25 +44,33 @@
 //! is applied to $q$ and $y$ in one call
 //! ([`Cost::precondition_flat`](crate::Cost::precondition_flat)).
 //!
-//! | per iteration (random, seed 1) | before | now |
-//! |---|---|---|
-//! | cost + gradient | 15 µs | 13–17 µs |
-//! | preconditioner | 2 × 30 µs ($q$, then $y$ for $\gamma$) | 1 × 17–20 µs (fused) |
-//! | retraction (both factors) | 25–40 µs | 7–10 µs |
-//! | two-loop without $P$, projections, pair | ≈ 80 µs (allocating) | ≈ 25 µs |
-//! | **total** | **180 µs** (330 µs loaded) | **70–75 µs** |
-//!
-//! | problem | iterations | before | now |
+//! | per iteration (random, seed 1) | before | previous | now |
 //! |---|---|---|---|
-//! | random, seeds 1/2 (criterion `couple/random/lbfgs`: 21–30 ms) | 202/241 | 37–49 ms (67/80 ms loaded) | 15/17.5 ms |
-//! | random, unpreconditioned | 416/771 | 73 ms | 22/38 ms |
-//! | near-isometric, seeds 1/2 | 2000 (budget) | 341/325 ms | 139/138 ms |
-//! | cat-reference ↔ cat-01, 40 points | 838 | 0.22–0.29 s | 59 ms |
-//! | cat ↔ lion, 55 markers | 741 | 0.18–0.28 s | 54 ms |
+//! | cost + gradient | 15 µs | 13–17 µs | 13 µs |
+//! | preconditioner | 2 × 30 µs ($q$, then $y$ for $\gamma$) | 1 × 17–20 µs (fused, 20 dense $80\times80$ products) | 1 × 14 µs (Woodbury form, below) |
+//! | retraction (both factors) | 25–40 µs | 7–10 µs | 7–10 µs |
+//! | two-loop without $P$, projections, pair | ≈ 80 µs (allocating) | ≈ 25 µs | ≈ 23 µs (fused axpy + dot) |
+//! | **total** | **180 µs** (330 µs loaded) | **70–75 µs** | **70–72 µs** |
 //!
-//! The times per solve include ≈ 1.7 ms of setup (`CoupledProblem::new`:
-//! the 20 explicit $80\times80$ inverses of the preconditioner), so the
-//! iterations themselves take ≈ 65–70 µs each.
+//! | problem | iterations | before | previous | now |
+//! |---|---|---|---|---|
+//! | random, seeds 1/2 | 202/241 → 203/243 | 37–49 ms | 15.7–16.8 / 18.8–19.7 ms | 14.2–17.3 / 17.2–18.3 ms |
+//! | criterion `couple/random/lbfgs` | | | 21–30 ms | 14.6 ms |
+//! | random, unpreconditioned | 416/771 | 73 ms | 22/38 ms | |
+//! | near-isometric, seeds 1/2 | 2000 (budget) | 341/325 ms | 150/154 ms | 132–144 / 142–155 ms |
+//! | cat-reference ↔ cat-01, 40 points | 838 → 861 | 0.22–0.29 s | 65–87 ms | 62–84 ms |
+//! | cat ↔ lion, 55 markers | 741 → 743 | 0.18–0.28 s | 65–69 ms | 62–72 ms |
+//!
+//! The setup (`CoupledProblem::new`) is now 0.42 ms instead of 1.2–1.7 ms:
+//! $K_j = E_j + J^\top W_j J$ with $E_j$ diagonal (penalty curvature plus
+//! $\delta$) and $J$ the $L\times n$ stacked coupling rows ($L = 40 < n = 80$),
+//! so $K_j^{-1} = E_j^{-1} - E_j^{-1}J^\top C_j J E_j^{-1}$ with one
+//! $L\times L$ core $C_j$ per column (20 Cholesky factorizations of
+//! $40\times 40$ instead of 20 inverses of $80\times 80$); the products
+//! with $J$ and $J^\top$ run for all columns at once ($40\times80$ times
+//! $80\times 20r$). Iterations and final ratios are unchanged to 3+ digits;
+//! the explicit dense inverses remain the fallback when $L \ge n$.
+//! Timings are ranges over 7 solves on 2 shared, loaded cores.
 //!
 //! Preconditioned L-BFGS needs half to a third of the iterations of the
 //! unpreconditioned one at 1.5× the cost per iteration, so it stays the
@@ -76,10 +84,11 @@
 //! off/diagonal ratios already move in the third digit (random seed 1:
 //! 0.0754 → 0.0755; near-isometric: 0.0035 → 0.0036).
 //!
-//! The 10 ms target for the random problem is not met: a lean iteration is
-//! still ≈ 5 cost evaluations. What remains is the preconditioner (20
-//! dense $80\times 80$ products per application; a single-precision copy
-//! was tried: 15 % faster to apply but up to 20 % more iterations), the
+//! The 10 ms target for the random problem is not met (≈ 14–17 ms): ≈ 200
+//! iterations × 70 µs, a lean iteration still ≈ 5 cost evaluations. What
+//! remains is the preconditioner (≈ 14 µs: the Woodbury form has as many
+//! flops as the dense one at $L = n/2$; a single-precision copy of the dense
+//! form was tried: 15 % faster to apply but up to 20 % more iterations), the
 //! $4m$ vector operations of the two-loop recursion (a compact form with
 //! four matrix-vector products was tried and was not faster at $m = 10$,
 //! $n = 1600$), and four tangent projections per iteration.
