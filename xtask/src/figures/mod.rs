@@ -4,16 +4,18 @@
 //! picture, the parameters, our numbers beside the paper's, whether the
 //! claim holds). The paper's parameters live in [`params`].
 //!
-//! Reproduced so far: Figs. 1, 2, 4 and 9. Figs. 3 (pose transfer), 5–6
-//! (sensitivity to correspondence error), 7 (human ↔ gorilla
-//! correspondence with error curves) and 8 (simultaneous editing) are
-//! listed as pending in `FIGURES.md`; their building blocks exist in
-//! `cqhb-apps` and the CLI.
+//! All nine figures, one module each (`fig5.rs` holds Figs. 5 and 6, which
+//! share their experiment). Where the paper used data we lack (elephants),
+//! the substitute is named in the figure's parameters.
 
 mod common;
 mod fig1;
 mod fig2;
+mod fig3;
 mod fig4;
+mod fig5;
+mod fig7;
+mod fig8;
 mod fig9;
 pub mod params;
 
@@ -44,29 +46,16 @@ pub struct Options {
 type Experiment = fn(&Path, &Options) -> Result<Figure>;
 
 /// The figures reproduced, in order.
-const FIGURES: [(u32, Experiment); 4] = [
+const FIGURES: &[(u32, Experiment)] = &[
     (1, fig1::run),
     (2, fig2::run),
+    (3, fig3::run),
     (4, fig4::run),
+    (5, fig5::run),
+    (6, fig5::run_fig6),
+    (7, fig7::run),
+    (8, fig8::run),
     (9, fig9::run),
-];
-
-/// Figures not reproduced yet, with what they need.
-const PENDING: [(u32, &str); 5] = [
-    (3, "pose transfer horse → camel (cqhb pose-transfer exists)"),
-    (
-        5,
-        "sensitivity of the ratio to 1–15 % correspondence error (needs the perturbation experiment)",
-    ),
-    (
-        6,
-        "coupled functions of two humans from 10 points with 15 % error",
-    ),
-    (
-        7,
-        "human ↔ gorilla correspondence with error curves (cqhb match/eval exist; see the issue notes for numbers)",
-    ),
-    (8, "simultaneous editing cat → lion (cqhb edit exists)"),
 ];
 
 /// Runs the figures (all, or `only`), writes the outputs and returns them.
@@ -75,7 +64,7 @@ pub fn run(data: &Path, options: &Options, only: Option<u32>) -> Result<Vec<Figu
         .with_context(|| format!("cannot create {}", options.out.display()))?;
     let mut out = Vec::new();
     let mut seconds = Vec::new();
-    for (number, experiment) in FIGURES {
+    for &(number, experiment) in FIGURES {
         if only.is_some_and(|n| n != number) {
             continue;
         }
@@ -85,7 +74,10 @@ pub fn run(data: &Path, options: &Options, only: Option<u32>) -> Result<Vec<Figu
         out.push(fig);
     }
     if let Some(n) = only.filter(|_| out.is_empty()) {
-        bail!("figure {n} is not reproduced yet (reproduced: 1, 2, 4, 9)");
+        bail!(
+            "figure {n} is not reproduced yet (reproduced: {:?})",
+            FIGURES.iter().map(|f| f.0).collect::<Vec<_>>()
+        );
     }
     let json = json!({
         "quick": options.quick,
@@ -126,10 +118,6 @@ pub fn markdown(figures: &[Figure], md_dir: &Path, total_seconds: f64) -> Result
         writeln!(md, "- Paper: {}", f.paper)?;
         writeln!(md, "- Claim: {}\n", f.claim)?;
     }
-    writeln!(md, "## Not reproduced yet\n")?;
-    for (n, what) in PENDING {
-        writeln!(md, "- Figure {n}: {what}")?;
-    }
     Ok(md)
 }
 
@@ -169,7 +157,9 @@ mod tests {
         }
         assert!(out.join("figures.json").is_file());
         let md = markdown(&figs, &out, 1.0).unwrap();
-        assert!(md.contains("## Figure 9") && md.contains("Not reproduced yet"));
+        assert!(md.contains("## Figure 9"));
+        let numbers: Vec<u32> = figs.iter().map(|f| f.number).collect();
+        assert_eq!(numbers, (1..=9).collect::<Vec<_>>());
         std::fs::remove_dir_all(&out).unwrap();
     }
 }

@@ -28,3 +28,19 @@ pub mod paper {
     /// Fig. 4, four humanoids: 0.19, 0.28, … (the rest unreadable).
     pub const FIG4_HUMANOIDS: [f64; 2] = [0.19, 0.28];
 }
+
+/// Fig. 7: correspondences given to each method (the paper: p = 25 regions).
+pub const FIG7_POINTS: usize = 25;
+/// Fig. 7: eigenpairs computed (ZoomOut's final size).
+pub const FIG7_K_FINAL: usize = 60;
+/// Fig. 3: transferred coefficients (the paper: 6), starting after the constant.
+pub const POSE_COEFFICIENTS: usize = 6;
+/// Fig. 5: correspondence errors, as fractions of the geodesic diameter.
+pub const FIG5_ERRORS: [f64; 5] = [0.0, 0.01, 0.03, 0.06, 0.15];
+/// Fig. 5: coupling points (the paper: 10).
+pub const FIG5_POINTS: usize = 10;
+
+pub mod paper_fig5 {
+    /// The paper's ratios of the first shape at 1, 3, 6, 15 % error.
+    pub const RATIOS: [f64; 4] = [0.065, 0.073, 0.092, 0.152];
+}

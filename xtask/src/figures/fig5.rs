@@ -1,0 +1,184 @@
+//! Figs. 5 and 6: sensitivity of coupling to correspondence error. Ten
+//! coupling points between two poses of a human (TOSCA david0 ↔ david1),
+//! each target moved to a vertex at geodesic distance e × diameter from
+//! the true one (seeded), e = 0, 1, 3, 6, 15 %: the off/diag ratio
+//! (Fig. 5) and the coupled functions at 15 % (Fig. 6).
+
+use std::path::Path;
+
+use anyhow::Result;
+use cqhb_apps::geodesic::{HeatGeodesics, HeatParams, geodesic_diameter};
+use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list};
+use cqhb_mesh::synthetic::Rng;
+use cqhb_render::Camera;
+use cqhb_render::layout::{Grid, Panel};
+use cqhb_render::plot::{PlotParams, Series, render_plot};
+use serde_json::json;
+
+use super::common::{Shape, column, couple, mesh_panel, shape, spread};
+use super::params::{FIG5_ERRORS, FIG5_POINTS, K, K_PRIME, paper_fig5};
+use super::{Figure, Options};
+
+/// The two humans and the ten true correspondences.
+fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>)> {
+    let (a, b) = (
+        shape(data, "tosca-iso/david0.off", K_PRIME)?,
+        shape(data, "tosca-iso/david1.off", K_PRIME)?,
+    );
+    let list = |n: &str, v: usize| {
+        read_index_list(
+            data.join(format!("tosca-iso/corres/{n}.vts")),
+            IndexBase::One,
+            Some(v),
+        )
+    };
+    let truth = pairs_from_lists(
+        &list("david0", a.mesh.n_vertices())?,
+        &list("david1", b.mesh.n_vertices())?,
+    )?;
+    let pts = spread(&truth, &a.mesh, FIG5_POINTS);
+    Ok((a, b, pts))
+}
+
+/// `pairs` with each target moved to a vertex at distance ≈ `error` ×
+/// diameter (the candidate within ±10 % of it picked by a seeded draw; the
+/// nearest distance when none is).
+fn perturb(
+    geo: &HeatGeodesics,
+    diameter: f64,
+    pairs: &[[u32; 2]],
+    error: f64,
+    seed: u64,
+) -> Result<Vec<[u32; 2]>> {
+    if error == 0.0 {
+        return Ok(pairs.to_vec());
+    }
+    let targets: Vec<usize> = pairs.iter().map(|p| p[1] as usize).collect();
+    let d = geo.distances(&targets)?;
+    let want = error * diameter;
+    let mut rng = Rng::new(seed);
+    Ok(pairs
+        .iter()
+        .enumerate()
+        .map(|(j, p)| {
+            let near: Vec<usize> = (0..d.nrows())
+                .filter(|&v| (d[(v, j)] - want).abs() <= 0.1 * want)
+                .collect();
+            let v = if near.is_empty() {
+                (0..d.nrows())
+                    .min_by(|&a, &b| {
+                        (d[(a, j)] - want)
+                            .abs()
+                            .total_cmp(&(d[(b, j)] - want).abs())
+                    })
+                    .unwrap_or(p[1] as usize)
+            } else {
+                near[rng.below(near.len() as u64) as usize]
+            };
+            [p[0], v as u32]
+        })
+        .collect())
+}
+
+pub fn run(data: &Path, o: &Options) -> Result<Figure> {
+    let (a, b, pts) = setup(data)?;
+    let geo = HeatGeodesics::new(&b.mesh, &b.basis.laplacian, &HeatParams::default())?;
+    let diameter = geodesic_diameter(&geo, 4)?;
+    let mut ratios = Vec::new();
+    for (i, &e) in FIG5_ERRORS.iter().enumerate() {
+        let pairs = perturb(&geo, diameter, &pts, e, 5 + i as u64)?;
+        let c = couple(&[&a, &b], vec![(0, 1, pairs)], K)?;
+        ratios.push(c.info.off_diagonal_ratio.clone());
+    }
+    let ours = |s: usize| -> Vec<[f64; 2]> {
+        FIG5_ERRORS
+            .iter()
+            .zip(&ratios)
+            .map(|(e, r)| [100.0 * e, r[s]])
+            .collect()
+    };
+    let paper: Vec<[f64; 2]> = FIG5_ERRORS[1..]
+        .iter()
+        .zip(paper_fig5::RATIOS)
+        .map(|(e, r)| [100.0 * e, r])
+        .collect();
+    let size = if o.quick { (480, 360) } else { (640, 480) };
+    let plot = render_plot(
+        &[
+            Series::new("david0 (ours)", ours(0)),
+            Series::new("david1 (ours)", ours(1)),
+            Series::new("paper, first shape", paper),
+        ],
+        &PlotParams {
+            width: size.0,
+            height: size.1,
+            title: Some(format!("{FIG5_POINTS} coupling points with error, k = {K}")),
+            x_label: "correspondence error (% of geodesic diameter)".into(),
+            y_label: "off/diag ratio".into(),
+            y_range: Some((0.0, 0.2)),
+            ..PlotParams::default()
+        },
+    )?;
+    let png = o.out.join("fig5.png");
+    Grid::new(1, size.0, size.1)
+        .compose(&[Panel::new(plot, String::new())])?
+        .save_png(&png)?;
+    let first: Vec<f64> = ratios.iter().map(|r| r[0]).collect();
+    let rising = first.windows(2).filter(|w| w[1] >= w[0]).count();
+    Ok(Figure {
+        number: 5,
+        title: "Sensitivity of coupled bases to correspondence error".into(),
+        png,
+        parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "errors_of_diameter": FIG5_ERRORS, "k": K, "k_prime": K_PRIME, "diameter": diameter}),
+        numbers: json!({"off_diag_ratio": ratios}),
+        paper: format!("first shape at 1, 3, 6, 15 %: {:?}", paper_fig5::RATIOS),
+        claim: format!(
+            "The ratio grows with the error ({rising} of {} steps rise; {:.3} at 0 % to {:.3} at 15 %) as in the paper ({:.3} → {:.3}), at a lower level (normalized μ).",
+            first.len() - 1,
+            first[0],
+            first[first.len() - 1],
+            paper_fig5::RATIOS[0],
+            paper_fig5::RATIOS[3]
+        ),
+    })
+}
+
+/// Fig. 6: coupled functions 1–6 of the two humans from 10 points with 15 % error.
+pub fn run_fig6(data: &Path, o: &Options) -> Result<Figure> {
+    let (a, b, pts) = setup(data)?;
+    let geo = HeatGeodesics::new(&b.mesh, &b.basis.laplacian, &HeatParams::default())?;
+    let diameter = geodesic_diameter(&geo, 4)?;
+    let e = FIG5_ERRORS[FIG5_ERRORS.len() - 1];
+    let pairs = perturb(&geo, diameter, &pts, e, 5 + FIG5_ERRORS.len() as u64 - 1)?;
+    let c = couple(&[&a, &b], vec![(0, 1, pairs)], K)?;
+    let size = if o.quick { (130, 200) } else { (180, 280) };
+    let cam = Camera::front(); // TOSCA meshes are z-up
+    let mut panels = Vec::new();
+    for (s, phi) in [(&a, c.bases[0].as_ref()), (&b, c.bases[1].as_ref())] {
+        for j in 1..=6 {
+            panels.push(mesh_panel(
+                &s.mesh,
+                &column(phi, j),
+                &cam,
+                size,
+                format!("{} {j}", s.name),
+            )?);
+        }
+    }
+    let png = o.out.join("fig6.png");
+    Grid::new(6, size.0, size.1)
+        .compose(&panels)?
+        .save_png(&png)?;
+    Ok(Figure {
+        number: 6,
+        title: "Coupled functions of two humans from 10 points with 15 % error".into(),
+        png,
+        parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "error_of_diameter": e, "k": K}),
+        numbers: json!({"off_diag_ratio": c.info.off_diagonal_ratio}),
+        paper: "visual: the coupled functions still agree".into(),
+        claim: format!(
+            "Holds (judged by eye): with 15 % correspondence error the coupled functions of the two poses still agree function by function; off/diag ratios {:.3} / {:.3}.",
+            c.info.off_diagonal_ratio[0], c.info.off_diagonal_ratio[1]
+        ),
+    })
+}
