@@ -12,8 +12,11 @@
 //! - `reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]`: the
 //!   paper's figures ([`figures`]); by default into `docs/figures/` with
 //!   `docs/FIGURES.md`.
+//! - `bench [--data DIR]`: assembly, eigensolve, joint diagonalization and
+//!   full-pipeline timings with peak memory ([`bench`]), to `docs/BENCHMARKS.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod bench;
 mod figures;
 
 use std::fmt::Write as _;
@@ -29,6 +32,23 @@ fn main() -> Result<()> {
     match task.as_str() {
         "data-report" => data_report(&rest),
         "reproduce-figures" => reproduce_figures(&rest),
+        "bench" => {
+            let data = match rest.as_slice() {
+                [flag, dir] if flag == "--data" => Some(PathBuf::from(dir)),
+                [] => cqhb_testdata::data_dir(),
+                _ => bail!("usage: cargo xtask bench [--data DIR]"),
+            };
+            bench::run(data.as_deref())
+        }
+        "bench-stage" => {
+            let name = rest.first().context("bench-stage NAME [DATA]")?;
+            let data = rest
+                .get(1)
+                .map(PathBuf::from)
+                .or_else(cqhb_testdata::data_dir)
+                .unwrap_or_default();
+            bench::stage(name, &data)
+        }
         "" | "help" | "--help" | "-h" => {
             println!("usage: cargo xtask data-report [--data DIR] [--check]");
             println!(
