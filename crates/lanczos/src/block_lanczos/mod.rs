@@ -20,6 +20,35 @@
 //! locks the pairs whose backward error is below the tolerance. The
 //! iteration ends when the `nev` pairs of largest $|\theta|$ among locked
 //! and active Ritz values are all locked.
+//!
+//! # Measured limits of the solve count (issue #4)
+//!
+//! On the icospheres ($k = 50$, $b = 8$, basis 136; the counts are the
+//! same at 10,242 and 40,962 vertices) a run takes 33 blocks = 264 solves
+//! and 3 restarts. That is the Krylov degree block Lanczos needs for the
+//! 50th pair at backward error $10^{-10}$, not a cost of restarting: with
+//! a basis of 280 or 400 columns (no restart before convergence) it also
+//! takes 33 blocks. Consequently these were measured and dropped:
+//!
+//! - keeping more or fewer Ritz vectors at a restart
+//!   ($p = k' + f\,(m - k')$, $f = 0.3$–$0.8$): 264–280 solves;
+//! - checking convergence after every block (Rayleigh–Ritz of $H_m$ and
+//!   the Krylov–Schur estimates) to end the last cycle early: with the
+//!   default basis it never fires (the last pairs converge as the basis
+//!   fills), and costs about 0.01 s per run; it only pays with bases of
+//!   152+ columns or $b = 5$ (265 → 230 solves), which are not faster;
+//! - a shift inside the wanted range ($\sigma = 10$–$30$, the 50th
+//!   eigenvalue being $\approx 56$): 264–280 solves;
+//! - accepting pairs earlier on their estimates: the Krylov–Schur
+//!   estimate equals the true backward error to rounding, so there is
+//!   nothing to gain once the final test is the true residual.
+//!
+//! Smaller blocks need fewer solves (unrestarted $b = 5$: 225; restarted
+//! $b = 4$: 272–288, $b = 5$: 230–265, $b = 6$: 246–252), larger ones
+//! more ($b = 12$: 324–336, $b = 16$: 368), and a single vector ($b = 1$)
+//! 397 plus inertia retries for the repeated eigenvalues. Per vector the
+//! solve is cheaper in blocks of 8, so at 40,962 vertices $b = 8$ stays
+//! fastest (1.54–1.76 s against 1.66–1.90 s for $b = 5$).
 
 mod orthogonalize;
 mod restart;

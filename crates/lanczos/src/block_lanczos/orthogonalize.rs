@@ -33,7 +33,14 @@ const RANK_TOL: f64 = 1e-13;
 /// \theta$), so in practice the update runs against the locked vectors and
 /// the local range only. A skipped correction perturbs orthogonality by at
 /// most this relative amount, far below the $10^{-10}$ asked of
-/// $\Phi^\top B \Phi$.
+/// $\Phi^\top B \Phi$. On the 10,242-vertex icosphere ($k = 50$) the
+/// first full pass finds coefficients of $10^{-12}$–$7 \cdot 10^{-11}$
+/// (relative to the norm after the local pass) along the older active
+/// columns, growing within a cycle, so those segments are mostly updated
+/// as well; a threshold of $10^{-10}$ saved no measurable time and left
+/// $\Phi^\top B \Phi - I$ at $1$–$4 \cdot 10^{-11}$ instead of
+/// $2$–$8 \cdot 10^{-13}$, and leaving those columns out of every other
+/// block's full pass would be unsafe for the same reason.
 const NEGLIGIBLE: f64 = 1e-12;
 /// Columns of the active basis per segment of the conditional update.
 const SEGMENT: usize = 32;
