@@ -108,7 +108,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         numbers: json!({"max_displacement_over_diagonal": {"cat": moved_max[0], "lion": moved_max[1]}}),
         paper: "visual: the lion follows the cat's edit".into(),
         claim: format!(
-            "See the picture (colour: displacement): the cat's anchors are met exactly and the lion moves by up to {:.3} of its diagonal (cat {:.3}) with the same spectral coefficients.",
+            "Holds (judged by eye; colour = displacement): the cat's head-raise edit meets its anchors exactly and moves the lion's head the same way, up to {:.3} of its diagonal (cat {:.3}), with the same spectral coefficients.",
             moved_max[1], moved_max[0]
         ),
     })
