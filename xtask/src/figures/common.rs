@@ -30,6 +30,38 @@ pub fn shape(data: &Path, rel: &str, k_prime: usize) -> Result<Shape> {
     Ok(Shape { name, mesh, basis })
 }
 
+/// TOSCA shapes of `folder` (`tosca-iso` or `tosca-noniso`) with their
+/// ground-truth lists (`corres/NAME.vts`, 1-based, line-aligned across shapes).
+pub fn tosca(
+    data: &Path,
+    folder: &str,
+    names: &[&str],
+    k_prime: usize,
+) -> Result<(Vec<Shape>, Vec<Vec<u32>>)> {
+    let mut shapes = Vec::new();
+    let mut lists = Vec::new();
+    for name in names {
+        let s = shape(data, &format!("{folder}/{name}.off"), k_prime)?;
+        lists.push(cqhb_mesh::corr::read_index_list(
+            data.join(format!("{folder}/corres/{name}.vts")),
+            cqhb_mesh::corr::IndexBase::One,
+            Some(s.mesh.n_vertices()),
+        )?);
+        shapes.push(s);
+    }
+    Ok((shapes, lists))
+}
+
+/// `count` rows of line-aligned ground-truth lists, spread by farthest-point
+/// sampling of `list`'s vertices on `mesh`.
+pub fn spread_rows(list: &[u32], mesh: &TriMesh, count: usize) -> Vec<usize> {
+    let cand: Vec<usize> = list.iter().map(|&v| v as usize).collect();
+    farthest_points(mesh.positions(), &cand, cand[0], count)
+        .into_iter()
+        .filter_map(|v| cand.iter().position(|c| *c == v))
+        .collect()
+}
+
 /// `count` of `pairs` spread by farthest-point sampling on the first shape.
 pub fn spread(pairs: &[[u32; 2]], first: &TriMesh, count: usize) -> Vec<[u32; 2]> {
     let cand: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();

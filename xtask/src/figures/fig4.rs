@@ -7,11 +7,11 @@ use std::path::Path;
 
 use anyhow::Result;
 use cqhb_joint::diagnostics::lambda_matrix;
-use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list, read_pairs};
+use cqhb_mesh::corr::{IndexBase, read_pairs};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{Shape, couple, matrix_panel, shape, spread};
+use super::common::{Shape, couple, matrix_panel, shape, spread, spread_rows, tosca};
 use super::params::{
     HUMANOID_K, HUMANOID_POINTS, K, K_PRIME, NEAR_ISOMETRIC_POINTS, NON_ISOMETRIC_POINTS, paper,
 };
@@ -66,26 +66,8 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     )?;
     push("non_isometric", &[&h0, &camel], &c, &mut panels)?;
     let names = ["david0", "david1", "michael0", "victoria0"];
-    let mut humans = Vec::new();
-    let mut lists = Vec::new();
-    for name in names {
-        let s = shape(data, &format!("tosca-iso/{name}.off"), K_PRIME)?;
-        lists.push(read_index_list(
-            data.join(format!("tosca-iso/corres/{name}.vts")),
-            IndexBase::One,
-            Some(s.mesh.n_vertices()),
-        )?);
-        humans.push(s);
-    }
-    let rows = spread(
-        &pairs_from_lists(&lists[0], &lists[0])?,
-        &humans[0].mesh,
-        HUMANOID_POINTS,
-    );
-    let row_index: Vec<usize> = rows
-        .iter()
-        .filter_map(|p| lists[0].iter().position(|v| *v == p[0]))
-        .collect();
+    let (humans, lists) = tosca(data, "tosca-iso", &names, K_PRIME)?;
+    let row_index = spread_rows(&lists[0], &humans[0].mesh, HUMANOID_POINTS);
     let edges = (1..humans.len())
         .map(|j| {
             (

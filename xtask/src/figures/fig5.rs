@@ -8,34 +8,24 @@ use std::path::Path;
 
 use anyhow::Result;
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams, geodesic_diameter};
-use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list};
+use cqhb_mesh::corr::pairs_from_lists;
 use cqhb_mesh::synthetic::Rng;
 use cqhb_render::Camera;
 use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::{Shape, column, couple, mesh_panel, shape, spread};
+use super::common::{Shape, column, couple, mesh_panel, spread, tosca};
 use super::params::{FIG5_ERRORS, FIG5_POINTS, K, K_PRIME, paper_fig5};
 use super::{Figure, Options};
 
 /// The two humans and the ten true correspondences.
 fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>)> {
-    let (a, b) = (
-        shape(data, "tosca-iso/david0.off", K_PRIME)?,
-        shape(data, "tosca-iso/david1.off", K_PRIME)?,
-    );
-    let list = |n: &str, v: usize| {
-        read_index_list(
-            data.join(format!("tosca-iso/corres/{n}.vts")),
-            IndexBase::One,
-            Some(v),
-        )
-    };
-    let truth = pairs_from_lists(
-        &list("david0", a.mesh.n_vertices())?,
-        &list("david1", b.mesh.n_vertices())?,
-    )?;
+    let (shapes, lists) = tosca(data, "tosca-iso", &["david0", "david1"], K_PRIME)?;
+    let truth = pairs_from_lists(&lists[0], &lists[1])?;
+    let [a, b]: [Shape; 2] = shapes
+        .try_into()
+        .map_err(|_| anyhow::anyhow!("two shapes expected"))?;
     let pts = spread(&truth, &a.mesh, FIG5_POINTS);
     Ok((a, b, pts))
 }

@@ -12,12 +12,12 @@ use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
 use cqhb_apps::fmap::{FmapParams, ZoomOutParams};
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
 use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
-use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list};
+use cqhb_mesh::corr::pairs_from_lists;
 use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::{shape, spread};
+use super::common::{spread, tosca};
 use super::params::{FIG7_K_FINAL, FIG7_POINTS, K};
 use super::{Figure, Options};
 
@@ -71,21 +71,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let mut curves = vec![vec![0.0; t.len()]; METHODS.len()];
     let mut means = vec![Vec::new(); METHODS.len()];
     for (man, gorilla) in &pairs {
-        let (m, g) = (
-            shape(data, &format!("{dir}/{man}.off"), FIG7_K_FINAL)?,
-            shape(data, &format!("{dir}/{gorilla}.off"), FIG7_K_FINAL)?,
-        );
-        let list = |name: &str, n: usize| {
-            read_index_list(
-                data.join(format!("{dir}/corres/{name}.vts")),
-                IndexBase::One,
-                Some(n),
-            )
-        };
-        let truth = pairs_from_lists(
-            &list(man, m.mesh.n_vertices())?,
-            &list(gorilla, g.mesh.n_vertices())?,
-        )?;
+        let (shapes, lists) = tosca(data, dir, &[man, gorilla], FIG7_K_FINAL)?;
+        let truth = pairs_from_lists(&lists[0], &lists[1])?;
+        let (m, g) = (&shapes[0], &shapes[1]);
         let given = spread(&truth, &m.mesh, FIG7_POINTS);
         let geo = HeatGeodesics::new(&m.mesh, &m.basis.laplacian, &HeatParams::default())?;
         let area = m.basis.laplacian.mass.total();

@@ -7,11 +7,10 @@ use std::path::Path;
 use anyhow::Result;
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::similarity::{SimilarityParams, dissimilarity_matrix, nearest_neighbor_accuracy};
-use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{matrix_panel, shape, spread};
+use super::common::{matrix_panel, spread_rows, tosca};
 use super::params::{K, K_PRIME, SIMILARITY_POINTS};
 use super::{Figure, Options};
 
@@ -41,26 +40,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         });
         v
     };
-    let mut shapes = Vec::new();
-    let mut lists = Vec::new();
-    for n in &names {
-        let s = shape(data, &format!("tosca-iso/{n}.off"), K_PRIME)?;
-        lists.push(read_index_list(
-            dir.join(format!("corres/{n}.vts")),
-            IndexBase::One,
-            Some(s.mesh.n_vertices()),
-        )?);
-        shapes.push(s);
-    }
-    let rows_pairs = spread(
-        &pairs_from_lists(&lists[0], &lists[0])?,
-        &shapes[0].mesh,
-        SIMILARITY_POINTS,
-    );
-    let rows: Vec<usize> = rows_pairs
-        .iter()
-        .filter_map(|p| lists[0].iter().position(|v| *v == p[0]))
-        .collect();
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let (shapes, lists) = tosca(data, "tosca-iso", &refs, K_PRIME)?;
+    let rows = spread_rows(&lists[0], &shapes[0].mesh, SIMILARITY_POINTS);
     let bases: Vec<&SpectralBasis> = shapes.iter().map(|s| &s.basis).collect();
     let params = SimilarityParams {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
