@@ -13,7 +13,7 @@
 //!   paper's figures ([`figures`]); by default into `docs/figures/` with
 //!   `docs/FIGURES.md`.
 //! - `bench [--data DIR]`: assembly, eigensolve, joint diagonalization and
-//!   full-pipeline timings with peak memory ([`bench`]), to `docs/BENCHMARKS.md`.
+//!   full-pipeline timings with peak memory ([`mod@bench`]), to `docs/BENCHMARKS.md`.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod bench;
