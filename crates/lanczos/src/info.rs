@@ -96,6 +96,14 @@ impl Profile {
 }
 
 impl Info {
+    /// Adds the counters of one Lanczos run (one attempt of one shift).
+    pub(crate) fn add_run(&mut self, st: &crate::block_lanczos::Stats) {
+        self.iterations += st.iterations;
+        self.restarts += st.restarts;
+        self.solves += st.solves;
+        self.profile.add(&st.profile);
+    }
+
     pub(crate) fn new(method: Method, n: usize) -> Info {
         Info {
             method,

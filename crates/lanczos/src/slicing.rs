@@ -138,10 +138,7 @@ pub(crate) fn solve_sliced(
                 base,
                 progress,
             )?;
-            info.iterations += st.iterations;
-            info.restarts += st.restarts;
-            info.solves += st.solves;
-            info.profile.add(&st.profile);
+            info.add_run(&st);
             let lambda: Vec<f64> = locked.theta.iter().map(|t| sigma + 1.0 / t).collect();
             let sel = nearest(&lambda, sigma, nev.min(lambda.len()));
             let d_max = sel

@@ -251,10 +251,7 @@ fn solve_one_shift(
             base,
             progress,
         )?;
-        info.iterations += st.iterations;
-        info.restarts += st.restarts;
-        info.solves += st.solves;
-        info.profile.add(&st.profile);
+        info.add_run(&st);
         let lambda: Vec<f64> = locked.theta.iter().map(|t| sigma + 1.0 / t).collect();
         let sel = nearest(&lambda, sigma, k);
         if !params.verify_inertia || sel.len() < k {
