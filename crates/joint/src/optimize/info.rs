@@ -58,3 +58,31 @@ pub struct Info {
     /// Why the iteration stopped.
     pub stop_reason: StopReason,
 }
+
+impl Info {
+    /// The record of a run that starts at objective `f` with gradient norm
+    /// `gnorm` (one evaluation so far), stopping at `gradient_tolerance`;
+    /// the stop reason stays [`StopReason::MaxIterations`] until the loop sets it.
+    pub(crate) fn start(
+        f: f64,
+        gnorm: f64,
+        gradient_tolerance: f64,
+        start: std::time::Instant,
+    ) -> Info {
+        Info {
+            iterations: 0,
+            evaluations: 1,
+            objective_trace: vec![f],
+            gradient_norm_trace: vec![gnorm],
+            final_objective: f,
+            final_gradient_norm: gnorm,
+            gradient_tolerance,
+            steepest_descent_fallbacks: 0,
+            hessian_products: 0,
+            rejected_steps: 0,
+            feasibility_error: 0.0,
+            elapsed: start.elapsed(),
+            stop_reason: StopReason::MaxIterations,
+        }
+    }
+}

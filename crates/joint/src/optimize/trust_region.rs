@@ -238,21 +238,7 @@ pub(super) fn minimize<C: Cost + ?Sized>(
     let tolerance = params
         .gradient_abs_tolerance
         .max(params.gradient_rel_tolerance * gnorm);
-    let mut info = Info {
-        iterations: 0,
-        evaluations: 1,
-        objective_trace: vec![f],
-        gradient_norm_trace: vec![gnorm],
-        final_objective: f,
-        final_gradient_norm: gnorm,
-        gradient_tolerance: tolerance,
-        steepest_descent_fallbacks: 0,
-        hessian_products: 0,
-        rejected_steps: 0,
-        feasibility_error: 0.0,
-        elapsed: start.elapsed(),
-        stop_reason: StopReason::MaxIterations,
-    };
+    let mut info = Info::start(f, gnorm, tolerance, start);
 
     let preconditioned = params.precondition && {
         let mut probe = grad.clone();
