@@ -16,6 +16,7 @@ fn main() {
     let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(d)).unwrap();
     let f = Factorization::new(&p, -1e-3, Default::default(), Par::Seq).unwrap();
     let n = p.n();
+    println!("factor_len={}", f.factor_len());
     // Optional: one width and a repetition count (for `perf stat`).
     let only: Option<usize> = std::env::args().nth(2).map(|a| a.parse().unwrap());
     let reps: usize = std::env::args().nth(3).map_or(15, |a| a.parse().unwrap());
