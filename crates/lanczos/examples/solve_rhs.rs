@@ -16,6 +16,12 @@ fn main() {
     let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(d)).unwrap();
     let f = Factorization::new(&p, -1e-3, Default::default(), Par::Seq).unwrap();
     let n = p.n();
+    println!(
+        "factor_len={} symbolic={:.4}s numeric={:.4}s",
+        f.factor_len(),
+        f.symbolic_seconds(),
+        f.numeric_seconds()
+    );
     println!("factor_len={}", f.factor_len());
     // Optional: one width and a repetition count (for `perf stat`).
     let only: Option<usize> = std::env::args().nth(2).map(|a| a.parse().unwrap());

@@ -3,10 +3,10 @@
 //! $(A - \sigma B)$ itself for true residuals. The iteration knows nothing
 //! else about the problem (no meshes, no sparse formats).
 
-use faer::prelude::Reborrow;
+use faer::prelude::{Reborrow, ReborrowMut};
 use faer::{Mat, MatMut, MatRef};
 
-use crate::pencil::Pencil;
+use crate::pencil::{MassMatrix, Pencil};
 use crate::shift_invert::Factorization;
 
 /// A shift-invert operator for $A x = \lambda B x$ with shift $\sigma$.
@@ -67,6 +67,17 @@ impl Operator for PencilOperator<'_, '_> {
 
     fn apply(&self, x: MatMut<'_, f64>) {
         let mut x = x;
+        if let MassMatrix::Diagonal(d) = self.pencil.b() {
+            // B x in place: no n × b temporary and copy.
+            for j in 0..x.ncols() {
+                let mut c = x.rb_mut().col_mut(j);
+                for (i, di) in d.iter().enumerate() {
+                    c[i] *= di;
+                }
+            }
+            self.factorization.solve_in_place(x);
+            return;
+        }
         let mut bx = Mat::<f64>::zeros(x.nrows(), x.ncols());
         self.pencil.apply_b(bx.as_mut(), x.rb());
         self.factorization.solve_in_place(bx.as_mut());

@@ -49,6 +49,36 @@
 //! 397 plus inertia retries for the repeated eigenvalues. Per vector the
 //! solve is cheaper in blocks of 8, so at 40,962 vertices $b = 8$ stays
 //! fastest (1.54–1.76 s against 1.66–1.90 s for $b = 5$).
+//!
+//! # Measured limits of the cost per block (issue #4, session 3)
+//!
+//! On this 2-vCPU machine, same binaries back to back with nothing else
+//! running ($k = 50$; 10,242 vertices take 0.215–0.24 s, of which solves
+//! 0.086, Gram–Schmidt 0.061, restarts 0.020, residuals 0.016,
+//! factorizations 0.023):
+//!
+//! - **Two threads** (a Rayon pool; the block solve split into two solves
+//!   of 4 right-hand sides, the Gram–Schmidt and restart products split by
+//!   rows): 0.235–0.265 s at 10,242 vertices, 1.82–2.18 s against
+//!   1.27–1.37 s at 40,962 (the solves alone 0.56 → 0.97–1.18 s). The two
+//!   vCPUs share memory bandwidth; an isolated split 8-column solve gains
+//!   at most 1.3× at 10K and nothing inside the iteration. Not kept: the
+//!   solve is sequential, as the issue's own Rayon measurements advise.
+//! - **A hand-written tall-skinny kernel** for $V^\top X$ and
+//!   $W \mathrel{+}= VC$ (pulp AVX2, $V$ streamed once without packing):
+//!   0.80 against faer's 0.81 ms for $V^\top X$ at $n$ = 10,242,
+//!   $m = 136$, $b = 8$, and 6.5 against 4.4 ms at 40,962, where faer's
+//!   AVX-512 GEMM already runs at memory bandwidth. Not kept.
+//! - **Relaxed supernodes** (faer's relaxation thresholds raised up to
+//!   32 columns / 100 % explicit zeros): the factor grows from 3.35 M to
+//!   3.69–4.34 M stored values at 40,962 vertices and the 8-column solve
+//!   slows from 24.9 to 25.7–27.4 ms (10,242: 2.46 → 3.1–3.3 ms): the
+//!   solve costs what the factor weighs, not per supernode.
+//! - **Fewer true-residual candidates** (estimate within 2× instead of
+//!   100× the tolerance): the same locks, no measurable change.
+//! - Reusing the $n \times b$ work blocks of each step (kept) and applying
+//!   a diagonal $B$ in place before the solve (kept): within the noise
+//!   (±15 % between identical runs here).
 
 mod orthogonalize;
 mod restart;
@@ -63,7 +93,7 @@ use crate::operator::Operator;
 use crate::residual::backward_error;
 use crate::rng::SplitMix64;
 
-use orthogonalize::{orthonormalize, randomize};
+use orthogonalize::{Scratch, orthonormalize, randomize};
 use restart::{multiply_in_place, ritz};
 
 /// A Ritz pair is a candidate for the true-residual check when its
@@ -176,6 +206,7 @@ pub(crate) fn run<O: Operator>(
         )));
     }
 
+    let mut scratch = Scratch::new(n, b);
     // The start block.
     {
         let mut f = Mat::<f64>::zeros(n, b);
@@ -194,6 +225,7 @@ pub(crate) fn run<O: Operator>(
             nl,
             None,
             f.as_mut(),
+            &mut scratch,
             &mut rng,
             par,
         );
@@ -202,13 +234,14 @@ pub(crate) fn run<O: Operator>(
     let mut h = Mat::<f64>::zeros(m_max + b, m_max);
     let m_lim = m_max;
     let mut ritz_left: Vec<f64>;
+    let mut w = Mat::<f64>::zeros(n, b);
     loop {
         // Expansion.
         let m0 = m;
         while m + b <= m_lim {
             let fstart = nl + m;
             let t = Instant::now();
-            let mut w = v.as_ref().subcols(fstart, b).to_owned();
+            w.copy_from(v.as_ref().subcols(fstart, b));
             op.apply(w.as_mut());
             stats.profile.operator_seconds += t.elapsed().as_secs_f64();
             let t = Instant::now();
@@ -224,6 +257,7 @@ pub(crate) fn run<O: Operator>(
                 nl,
                 Some(local_from..fstart + b),
                 w.as_mut(),
+                &mut scratch,
                 &mut rng,
                 par,
             );

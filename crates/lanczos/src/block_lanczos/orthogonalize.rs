@@ -170,12 +170,14 @@ pub(crate) fn project_out<O: Operator>(
 fn svqb(
     w: MatMut<'_, f64>,
     bw: MatRef<'_, f64>,
+    out: MatMut<'_, f64>,
     scale: f64,
     rng: &mut SplitMix64,
     par: Par,
 ) -> (Mat<f64>, usize, f64) {
+    let mut out = out;
     let mut w = w;
-    let (n, b) = (w.nrows(), w.ncols());
+    let b = w.ncols();
     let mut g = Mat::<f64>::zeros(b, b);
     matmul(g.as_mut(), Accum::Replace, w.rb().transpose(), bw, 1.0, par);
     let g = Mat::<f64>::from_fn(b, b, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
@@ -203,13 +205,12 @@ fn svqb(
             r[(col, i)] = u[(i, j)] * s;
         }
     }
-    let mut out = Mat::<f64>::zeros(n, b);
-    matmul(out.as_mut(), Accum::Replace, w.rb(), m.as_ref(), 1.0, par);
+    matmul(out.rb_mut(), Accum::Replace, w.rb(), m.as_ref(), 1.0, par);
     let deficient = b - kept.len();
     if deficient > 0 {
-        randomize(out.as_mut(), kept.len(), b, rng);
+        randomize(out.rb_mut(), kept.len(), b, rng);
     }
-    w.copy_from(&out);
+    w.copy_from(out.rb());
     let smallest = kept.first().map_or(0.0, |&j| eig.S()[j].sqrt());
     (r, deficient, smallest)
 }
@@ -224,6 +225,23 @@ pub(crate) fn randomize(w: MatMut<'_, f64>, from: usize, to: usize, rng: &mut Sp
     }
 }
 
+/// Preallocated $n \times b$ blocks for [`orthonormalize`], reused by
+/// every block step of a run.
+#[derive(Debug)]
+pub(crate) struct Scratch {
+    bw: Mat<f64>,
+    out: Mat<f64>,
+}
+
+impl Scratch {
+    pub(crate) fn new(n: usize, b: usize) -> Self {
+        Scratch {
+            bw: Mat::zeros(n, b),
+            out: Mat::zeros(n, b),
+        }
+    }
+}
+
 /// Makes `w` $B$-orthonormal and $B$-orthogonal to `v`: on return
 /// `w_old` = `v` $C$ + `w` $R$ (to rounding). Returns $(C, R)$. `local`
 /// as in [`project_out`].
@@ -233,26 +251,29 @@ pub(crate) fn orthonormalize<O: Operator>(
     locked: usize,
     local: Option<std::ops::Range<usize>>,
     w: MatMut<'_, f64>,
+    scratch: &mut Scratch,
     rng: &mut SplitMix64,
     par: Par,
 ) -> (Mat<f64>, Mat<f64>) {
     let mut w = w;
-    let (n, b) = (w.nrows(), w.ncols());
-    let mut bw = Mat::<f64>::zeros(n, b);
-    op.apply_b(bw.as_mut(), w.rb());
-    let scale = b_norms(w.rb(), bw.as_ref()).into_iter().fold(0.0, f64::max);
-    let mut c = project_out(op, v, locked, local, w.rb_mut(), bw.as_mut(), par);
-    let (r1, deficient, smallest) = svqb(w.rb_mut(), bw.as_ref(), scale, rng, par);
-    op.apply_b(bw.as_mut(), w.rb());
+    let b = w.ncols();
+    let Scratch { bw, out } = scratch;
+    let mut bw = bw.as_mut().subcols_mut(0, b);
+    let mut out = out.as_mut().subcols_mut(0, b);
+    op.apply_b(bw.rb_mut(), w.rb());
+    let scale = b_norms(w.rb(), bw.rb()).into_iter().fold(0.0, f64::max);
+    let mut c = project_out(op, v, locked, local, w.rb_mut(), bw.rb_mut(), par);
+    let (r1, deficient, smallest) = svqb(w.rb_mut(), bw.rb(), out.rb_mut(), scale, rng, par);
+    op.apply_b(bw.rb_mut(), w.rb());
     // Second round: re-project when random columns came in or a column was
     // scaled up strongly (its orthogonality to `v` is then only
     // ε·scale/smallest), and re-orthonormalize within the block.
     if deficient > 0 || smallest < REPROJECT_RATIO * scale {
-        let c2 = project_out(op, v, locked, None, w.rb_mut(), bw.as_mut(), par);
+        let c2 = project_out(op, v, locked, None, w.rb_mut(), bw.rb_mut(), par);
         // w_old = v C + w₁ R₁, w₁ = v C₂ + w₂  ⇒  C += C₂ R₁.
         matmul(c.as_mut(), Accum::Add, c2.as_ref(), r1.as_ref(), 1.0, par);
     }
-    let (r2, _, _) = svqb(w.rb_mut(), bw.as_ref(), 1.0, rng, par);
+    let (r2, _, _) = svqb(w.rb_mut(), bw.rb(), out.rb_mut(), 1.0, rng, par);
     let mut r = Mat::<f64>::zeros(b, b);
     matmul(
         r.as_mut(),
