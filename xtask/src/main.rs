@@ -12,12 +12,15 @@
 //! - `reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]`: the
 //!   paper's figures ([`figures`]); by default into `docs/figures/` with
 //!   `docs/FIGURES.md`.
-//! - `bench [--data DIR]`: assembly, eigensolve, joint diagonalization and
-//!   full-pipeline timings with peak memory ([`mod@bench`]), to `docs/BENCHMARKS.md`.
+//! - `bench [--data DIR] [--scipy]`: assembly, eigensolve, joint diagonalization and
+//!   full-pipeline timings with peak memory ([`mod@bench`]), to `docs/BENCHMARKS.md`;
+//!   `--scipy` alternates the eigensolves with scipy's `eigsh` on the same
+//!   matrices and tabulates the time ratios ([`mod@scipy`]).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod bench;
 mod figures;
+mod scipy;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -33,12 +36,14 @@ fn main() -> Result<()> {
         "data-report" => data_report(&rest),
         "reproduce-figures" => reproduce_figures(&rest),
         "bench" => {
+            let scipy = rest.iter().any(|a| a == "--scipy");
+            let rest: Vec<&String> = rest.iter().filter(|a| *a != "--scipy").collect();
             let data = match rest.as_slice() {
-                [flag, dir] if flag == "--data" => Some(PathBuf::from(dir)),
+                [flag, dir] if *flag == "--data" => Some(PathBuf::from(dir)),
                 [] => cqhb_testdata::data_dir(),
-                _ => bail!("usage: cargo xtask bench [--data DIR]"),
+                _ => bail!("usage: cargo xtask bench [--data DIR] [--scipy]"),
             };
-            bench::run(data.as_deref())
+            bench::run(data.as_deref(), scipy)
         }
         "bench-stage" => {
             let name = rest.first().context("bench-stage NAME [DATA]")?;
@@ -51,6 +56,7 @@ fn main() -> Result<()> {
         }
         "" | "help" | "--help" | "-h" => {
             println!("usage: cargo xtask data-report [--data DIR] [--check]");
+            println!("       cargo xtask bench [--data DIR] [--scipy]");
             println!(
                 "       cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]"
             );
