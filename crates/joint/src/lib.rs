@@ -62,6 +62,8 @@ mod linalg;
 pub mod manifold;
 pub mod optimize;
 pub mod procrustes;
+mod scratch;
+mod vector;
 
 pub use cost::Cost;
 pub use coupled::{

@@ -32,7 +32,8 @@ pub(crate) fn residual(
 
 /// The value $\lVert EV\rVert_F^2$ (`v2` holds $v_j^2$, `None` is $V = I$),
 /// and if `grads` is given, `weight` times the gradients **added** to
-/// $(G_s, G_t)$.
+/// $(G_s, G_t)$. `e` is the $l\times k$ work buffer of the residual.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn coupling(
     rows_s: MatRef<'_, f64>,
     a_s: MatRef<'_, f64>,
@@ -41,8 +42,11 @@ pub(crate) fn coupling(
     v2: Option<&[f64]>,
     weight: f64,
     grads: Option<(&mut Mat<f64>, &mut Mat<f64>)>,
+    e: &mut Mat<f64>,
 ) -> f64 {
-    let mut e = residual(rows_s, a_s, rows_t, a_t);
+    let (par, acc) = (faer::Par::Seq, faer::Accum::Add);
+    faer::linalg::matmul::matmul(e.as_mut(), faer::Accum::Replace, rows_s, a_s, 1.0, par);
+    faer::linalg::matmul::matmul(e.as_mut(), acc, rows_t, a_t, -1.0, par);
     let mut value = 0.0;
     for j in 0..e.ncols() {
         let w = v2.map_or(1.0, |v| v[j]);
@@ -54,8 +58,6 @@ pub(crate) fn coupling(
     }
     if let Some((gs, gt)) = grads {
         if weight != 0.0 {
-            let par = faer::Par::Seq;
-            let acc = faer::Accum::Add;
             faer::linalg::matmul::matmul(
                 gs.as_mut(),
                 acc,

@@ -28,19 +28,51 @@ pub enum Penalty {
     Ordered,
 }
 
+/// Work buffers of [`penalty`]: $\Lambda A$ ($k'\times k$) and the
+/// residual $M - T$ ($k\times k$).
+#[derive(Debug)]
+pub(crate) struct PenaltyWork {
+    la: Mat<f64>,
+    r: Mat<f64>,
+}
+
+impl PenaltyWork {
+    /// Buffers for $A \in \mathbb{R}^{k'\times k}$.
+    pub(crate) fn new(k_prime: usize, k: usize) -> Self {
+        Self {
+            la: Mat::zeros(k_prime, k),
+            r: Mat::zeros(k, k),
+        }
+    }
+}
+
 /// The value of the penalty at `a`, and (if `grad` is given) its gradient
 /// times `weight` **added** to `grad`. `evals` are the $k'$ diagonal entries
-/// of $\Lambda$; the value is not multiplied by `weight`.
+/// of $\Lambda$; the value is not multiplied by `weight`. `work` must have
+/// the shapes of `a` ([`PenaltyWork::new`]).
 pub(crate) fn penalty(
     penalty: Penalty,
     evals: &[f64],
     a: MatRef<'_, f64>,
     weight: f64,
     grad: Option<&mut Mat<f64>>,
+    work: &mut PenaltyWork,
 ) -> f64 {
-    let la = diag_mul(evals, a);
-    let mut r = tmul(a, la.as_ref());
+    let PenaltyWork { la, r } = work;
     let k = a.ncols();
+    for j in 0..k {
+        for (i, (l, e)) in la.col_as_slice_mut(j).iter_mut().zip(evals).enumerate() {
+            *l = e * a[(i, j)];
+        }
+    }
+    faer::linalg::matmul::matmul(
+        r.as_mut(),
+        faer::Accum::Replace,
+        a.transpose(),
+        la.as_ref(),
+        1.0,
+        faer::Par::Seq,
+    );
     // Symmetrize against rounding: M is symmetric in exact arithmetic.
     for j in 0..k {
         for i in 0..j {

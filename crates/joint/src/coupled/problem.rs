@@ -4,10 +4,11 @@ use faer::Mat;
 
 use super::coupling_term::{coupling, coupling_hessian};
 use super::input::{Coupling, ShapeSpectrum, validate};
-use super::penalty::{Penalty, penalty, penalty_hessian};
+use super::penalty::{Penalty, PenaltyWork, penalty, penalty_hessian};
 use crate::Cost;
 use crate::error::JointError;
 use crate::manifold::{Stiefel, StiefelProduct};
+use crate::scratch::Reuse;
 
 /// How the eigenvalues enter the off-diagonality penalty.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -103,6 +104,16 @@ pub struct CoupledProblem {
     edges: Vec<Edge>,
     manifold: StiefelProduct,
     preconditioner: Option<Preconditioner>,
+    /// Work buffers of the objective and its gradient.
+    work: Reuse<CostWork>,
+}
+
+/// Work buffers of [`CoupledProblem`]'s objective: one [`PenaltyWork`] per
+/// shape and one $l_e\times k$ residual per coupling.
+#[derive(Debug)]
+struct CostWork {
+    penalties: Vec<PenaltyWork>,
+    residuals: Vec<Mat<f64>>,
 }
 
 /// Per column $j$ of the stacked variable $[A_1; \dots; A_N]$, the inverse
@@ -111,6 +122,19 @@ pub struct CoupledProblem {
 struct Preconditioner {
     offsets: Vec<usize>,
     kind: PreconditionerKind,
+    /// The work buffers of [`PreconditionerKind::LowRank`].
+    scratch: Reuse<LowRankScratch>,
+}
+
+/// Work buffers of the Woodbury form for $r$ vectors: $X = E^{-1}v$ and
+/// $Y = J^\top T$ ($n\times kr$), $Z = JX$ and $T$ ($L\times kr$), column
+/// $jr + c$ for column $j$ of vector $c$.
+#[derive(Debug, Default)]
+struct LowRankScratch {
+    x: Vec<f64>,
+    z: Vec<f64>,
+    t: Vec<f64>,
+    y: Vec<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -129,8 +153,8 @@ enum PreconditionerKind {
         rows: Mat<f64>,
         /// $E_j^{-1}$, $n \times k$.
         inv_diag: Mat<f64>,
-        /// $C_j$ per column.
-        cores: Vec<Mat<f64>>,
+        /// $C_j$ per column, column-major, one after another ($kL^2$ entries).
+        cores: Vec<f64>,
     },
 }
 
@@ -213,6 +237,7 @@ impl CoupledProblem {
         let preconditioner = build_preconditioner(&evals, &edges, k, mu, true);
         Ok(Self {
             preconditioner,
+            work: Reuse::new(),
             k,
             penalty,
             evals,
@@ -256,31 +281,55 @@ impl CoupledProblem {
     /// If `x` does not match [`CoupledProblem::manifold`].
     pub fn terms(&self, x: &[Mat<f64>]) -> ObjectiveTerms {
         assert_eq!(x.len(), self.evals.len());
-        let penalties = self
-            .evals
-            .iter()
-            .zip(x)
-            .map(|(ev, a)| penalty(self.penalty, ev, a.as_ref(), 1.0, None))
-            .collect();
-        let couplings = self
-            .edges
-            .iter()
-            .map(|e| {
-                self.mu
-                    * coupling(
-                        e.rows_source.as_ref(),
-                        x[e.source].as_ref(),
-                        e.rows_target.as_ref(),
-                        x[e.target].as_ref(),
-                        e.v2.as_deref(),
-                        0.0,
-                        None,
-                    )
-            })
-            .collect();
-        ObjectiveTerms {
-            penalties,
-            couplings,
+        self.work.with(
+            || self.new_work(),
+            |w| {
+                let penalties = self
+                    .evals
+                    .iter()
+                    .zip(x)
+                    .zip(&mut w.penalties)
+                    .map(|((ev, a), pw)| penalty(self.penalty, ev, a.as_ref(), 1.0, None, pw))
+                    .collect();
+                let couplings = self
+                    .edges
+                    .iter()
+                    .zip(&mut w.residuals)
+                    .map(|(e, res)| {
+                        self.mu
+                            * coupling(
+                                e.rows_source.as_ref(),
+                                x[e.source].as_ref(),
+                                e.rows_target.as_ref(),
+                                x[e.target].as_ref(),
+                                e.v2.as_deref(),
+                                0.0,
+                                None,
+                                res,
+                            )
+                    })
+                    .collect();
+                ObjectiveTerms {
+                    penalties,
+                    couplings,
+                }
+            },
+        )
+    }
+
+    /// Fresh [`CostWork`] for this problem's shapes.
+    fn new_work(&self) -> CostWork {
+        CostWork {
+            penalties: self
+                .evals
+                .iter()
+                .map(|ev| PenaltyWork::new(ev.len(), self.k))
+                .collect(),
+            residuals: self
+                .edges
+                .iter()
+                .map(|e| Mat::zeros(e.rows_source.nrows(), self.k))
+                .collect(),
         }
     }
 }
@@ -293,26 +342,38 @@ impl Cost for CoupledProblem {
     fn value_and_gradient(&self, x: &[Mat<f64>], grad: &mut [Mat<f64>]) -> f64 {
         assert_eq!(x.len(), self.evals.len());
         assert_eq!(grad.len(), self.evals.len());
-        let mut value = 0.0;
-        for ((ev, a), g) in self.evals.iter().zip(x).zip(grad.iter_mut()) {
-            g.as_mut().fill(0.0);
-            value += penalty(self.penalty, ev, a.as_ref(), 1.0, Some(g));
-        }
-        for e in &self.edges {
-            // Two distinct indices (validated), so split the slice.
-            let (gs, gt) = two_mut(grad, e.source, e.target);
-            value += self.mu
-                * coupling(
-                    e.rows_source.as_ref(),
-                    x[e.source].as_ref(),
-                    e.rows_target.as_ref(),
-                    x[e.target].as_ref(),
-                    e.v2.as_deref(),
-                    self.mu,
-                    Some((gs, gt)),
-                );
-        }
-        value
+        self.work.with(
+            || self.new_work(),
+            |w| {
+                let mut value = 0.0;
+                for (((ev, a), g), pw) in self
+                    .evals
+                    .iter()
+                    .zip(x)
+                    .zip(grad.iter_mut())
+                    .zip(&mut w.penalties)
+                {
+                    g.as_mut().fill(0.0);
+                    value += penalty(self.penalty, ev, a.as_ref(), 1.0, Some(g), pw);
+                }
+                for (e, res) in self.edges.iter().zip(&mut w.residuals) {
+                    // Two distinct indices (validated), so split the slice.
+                    let (gs, gt) = two_mut(grad, e.source, e.target);
+                    value += self.mu
+                        * coupling(
+                            e.rows_source.as_ref(),
+                            x[e.source].as_ref(),
+                            e.rows_target.as_ref(),
+                            x[e.target].as_ref(),
+                            e.v2.as_deref(),
+                            self.mu,
+                            Some((gs, gt)),
+                            res,
+                        );
+                }
+                value
+            },
+        )
     }
 
     fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
@@ -397,7 +458,7 @@ impl Preconditioner {
     /// Applies $K_j^{-1}$ to column $j$ of every factor of every flat vector.
     fn apply(&self, k: usize, vectors: &mut [&mut [f64]]) {
         use faer::linalg::matmul::matmul;
-        use faer::{Accum, Par};
+        use faer::{Accum, MatMut, MatRef, Par};
         let n = self.offsets[self.offsets.len() - 1];
         let r = vectors.len();
         match &self.kind {
@@ -426,63 +487,61 @@ impl Preconditioner {
                 rows,
                 inv_diag,
                 cores,
-            } => {
+            } => self.scratch.with(LowRankScratch::default, |s| {
                 let l = rows.nrows();
-                // X = E⁻¹ v, column j·r + c for column j of vector c: n × kr.
-                let mut x = Mat::<f64>::zeros(n, k * r);
+                let kr = k * r;
+                s.x.resize(n * kr, 0.0);
+                s.z.resize(l * kr, 0.0);
+                s.t.resize(l * kr, 0.0);
+                s.y.resize(n * kr, 0.0);
+                // X = E⁻¹ v.
                 for (c, v) in vectors.iter().enumerate() {
                     for j in 0..k {
-                        let col = x.col_as_slice_mut(j * r + c);
+                        let col = &mut s.x[(j * r + c) * n..(j * r + c + 1) * n];
                         self.gather(k, v, j, col);
                         for (xi, d) in col.iter_mut().zip(inv_diag.col_as_slice(j)) {
                             *xi *= d;
                         }
                     }
                 }
-                let mut z = Mat::<f64>::zeros(l, k * r);
+                // Z = J X, T_j = C_j Z_j, Y = Jᵀ T.
                 matmul(
-                    z.as_mut(),
+                    MatMut::from_column_major_slice_mut(&mut s.z, l, kr),
                     Accum::Replace,
                     rows.as_ref(),
-                    x.as_ref(),
+                    MatRef::from_column_major_slice(&s.x, n, kr),
                     1.0,
                     Par::Seq,
                 );
-                let mut t = Mat::<f64>::zeros(l, k * r);
-                for (j, core) in cores.iter().enumerate() {
-                    matmul(
-                        t.as_mut().subcols_mut(j * r, r),
-                        Accum::Replace,
-                        core.as_ref(),
-                        z.as_ref().subcols(j * r, r),
-                        1.0,
-                        Par::Seq,
-                    );
+                s.t.fill(0.0);
+                for ((core, z), t) in cores
+                    .chunks_exact(l * l)
+                    .zip(s.z.chunks_exact(l * r))
+                    .zip(s.t.chunks_exact_mut(l * r))
+                {
+                    crate::vector::matmat_add(core, z, t, r);
                 }
-                let mut y = Mat::<f64>::zeros(n, k * r);
                 matmul(
-                    y.as_mut(),
+                    MatMut::from_column_major_slice_mut(&mut s.y, n, kr),
                     Accum::Replace,
                     rows.as_ref().transpose(),
-                    t.as_ref(),
+                    MatRef::from_column_major_slice(&s.t, l, kr),
                     1.0,
                     Par::Seq,
                 );
+                // K⁻¹v = X − E⁻¹ Y.
                 for (c, v) in vectors.iter_mut().enumerate() {
                     for j in 0..k {
                         let cc = j * r + c;
-                        let col = x.col_as_slice_mut(cc);
-                        for ((xi, yi), d) in col
-                            .iter_mut()
-                            .zip(y.col_as_slice(cc))
-                            .zip(inv_diag.col_as_slice(j))
-                        {
+                        let col = &mut s.x[cc * n..(cc + 1) * n];
+                        let y = &s.y[cc * n..(cc + 1) * n];
+                        for ((xi, yi), d) in col.iter_mut().zip(y).zip(inv_diag.col_as_slice(j)) {
                             *xi -= d * yi;
                         }
                         self.scatter(k, col, j, v);
                     }
                 }
-            }
+            }),
         }
     }
 }
@@ -570,6 +629,7 @@ fn build_preconditioner(
     Some(Preconditioner {
         offsets,
         kind: PreconditionerKind::Dense(factors),
+        scratch: Reuse::new(),
     })
 }
 
@@ -616,7 +676,7 @@ fn build_low_rank(
         })
         .collect();
     let mut inv_diag = Mat::<f64>::zeros(n, k);
-    let mut cores = Vec::with_capacity(k);
+    let mut cores = Vec::with_capacity(k * l * l);
     let mut scaled = Mat::<f64>::zeros(l, n);
     let mut m = Mat::<f64>::zeros(l, l);
     for j in 0..k {
@@ -669,7 +729,9 @@ fn build_low_rank(
                 core[(a, b)] *= sqrt_w[a] * sqrt_w[b];
             }
         }
-        cores.push(core);
+        for b in 0..l {
+            cores.extend_from_slice(core.col_as_slice(b));
+        }
     }
     Some(Preconditioner {
         offsets: offsets.to_vec(),
@@ -678,6 +740,7 @@ fn build_low_rank(
             inv_diag,
             cores,
         },
+        scratch: Reuse::new(),
     })
 }
 

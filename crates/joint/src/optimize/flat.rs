@@ -73,60 +73,7 @@ impl Layout {
     }
 }
 
-/// $\langle a, b\rangle$ (SIMD, faer's dot product).
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    faer::linalg::matmul::dot::inner_prod(
-        faer::ColRef::from_slice(a).transpose(),
-        faer::Conj::No,
-        faer::ColRef::from_slice(b),
-        faer::Conj::No,
-    )
-}
-
-/// $y \leftarrow y + \alpha x$.
-pub(crate) fn axpy(y: &mut [f64], alpha: f64, x: &[f64]) {
-    for (y, x) in y.iter_mut().zip(x) {
-        *y += alpha * x;
-    }
-}
-
-/// $y \leftarrow y + \alpha x$, then returns $\langle z, y\rangle$ (one pass).
-pub(crate) fn axpy_dot(y: &mut [f64], alpha: f64, x: &[f64], z: &[f64]) -> f64 {
-    const LANES: usize = 8;
-    assert!(x.len() == y.len() && z.len() == y.len());
-    let mut acc = [0.0; LANES];
-    let split = y.len() - y.len() % LANES;
-    let (yh, yt) = y.split_at_mut(split);
-    for ((yc, xc), zc) in yh
-        .chunks_exact_mut(LANES)
-        .zip(x.chunks_exact(LANES))
-        .zip(z.chunks_exact(LANES))
-    {
-        for l in 0..LANES {
-            yc[l] += alpha * xc[l];
-            acc[l] += zc[l] * yc[l];
-        }
-    }
-    let mut tail = 0.0;
-    for ((y, x), z) in yt.iter_mut().zip(&x[split..]).zip(&z[split..]) {
-        *y += alpha * x;
-        tail += z * *y;
-    }
-    let pairs = [
-        acc[0] + acc[4],
-        acc[1] + acc[5],
-        acc[2] + acc[6],
-        acc[3] + acc[7],
-    ];
-    (pairs[0] + pairs[2]) + (pairs[1] + pairs[3]) + tail
-}
-
-/// $y \leftarrow \alpha y$.
-pub(crate) fn scale(y: &mut [f64], alpha: f64) {
-    for y in y.iter_mut() {
-        *y *= alpha;
-    }
-}
+pub(crate) use crate::vector::{axpy, axpy_dot, dot, dot3, scale};
 
 /// Whether every entry is finite.
 pub(crate) fn all_finite(v: &[f64]) -> bool {
@@ -164,14 +111,7 @@ pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &
             1.0,
             Par::Seq,
         );
-        let p = sym.nrows();
-        for j in 0..p {
-            for i in 0..j {
-                let m = 0.5 * (sym[(i, j)] + sym[(j, i)]);
-                sym[(i, j)] = m;
-                sym[(j, i)] = m;
-            }
-        }
+        symmetrize(sym);
         matmul(
             layout.factor_mut(v, s),
             Accum::Add,
@@ -180,6 +120,18 @@ pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &
             -1.0,
             Par::Seq,
         );
+    }
+}
+
+/// $S \leftarrow (S + S^\top)/2$ for a square `s`.
+fn symmetrize(s: &mut Mat<f64>) {
+    let p = s.nrows();
+    for j in 0..p {
+        for i in 0..j {
+            let m = 0.5 * (s[(i, j)] + s[(j, i)]);
+            s[(i, j)] = m;
+            s[(j, i)] = m;
+        }
     }
 }
 

@@ -259,8 +259,7 @@ pub fn minimize<C: Cost + ?Sized>(
                     }
                 }
             }
-            let sy = flat::dot(&pair.s, &pair.y);
-            let (ss, yy) = (flat::dot(&pair.s, &pair.s), flat::dot(&pair.y, &pair.y));
+            let (sy, ss, yy) = flat::dot3(&pair.s, &pair.y);
             if sy > 1e-10 * (ss * yy).sqrt() {
                 pair.rho = 1.0 / sy;
                 pair.gamma = if preconditioned { None } else { Some(sy / yy) };

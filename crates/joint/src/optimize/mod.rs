@@ -92,6 +92,51 @@
 //! $4m$ vector operations of the two-loop recursion (a compact form with
 //! four matrix-vector products was tried and was not faster at $m = 10$,
 //! $n = 1600$), and four tangent projections per iteration.
+//!
+//! ## SIMD kernels and reused buffers (latest)
+//!
+//! The crate is built for the baseline x86-64 target, so its own loops ran
+//! two lanes wide (SSE2) while faer's products dispatch to AVX-512. The
+//! flat-vector kernels (dot products, the fused update-and-dot of the
+//! two-loop recursion, the one-pass $\langle s,y\rangle$, $\lVert s\rVert^2$,
+//! $\lVert y\rVert^2$ of a new pair) now dispatch at run time through
+//! faer's `pulp` (AVX2 + FMA); the $k$ products with the Woodbury cores
+//! $C_j$ ($40\times40$, two right-hand sides: $q$ and $y$) are one
+//! register-blocked kernel instead of $k$ faer calls; the preconditioner
+//! and the objective keep their work buffers between calls (no allocation
+//! per evaluation). Instrumented per iteration (random seed 1, quiet
+//! machine, with timer overhead): two-loop 31 µs of which preconditioner
+//! 17 µs (gather 1.6, $JX$ 4.2, cores 14.6 → 5.7, $J^\top T$ 4.8,
+//! scatter 2.2), line search 26 µs (retraction 7.3, cost + gradient 13.3,
+//! gradient projection 3.8), new pair 8.8 µs (two projections). One
+//! `axpy_dot` on $n = 1600$ takes 0.22 µs.
+//!
+//! | random seed 1 (203 iterations, 207 evaluations, unchanged), best of 4 × 40 solves, back to back | ms per solve | µs per iteration |
+//! |---|---|---|
+//! | before | 14.19 | 69.9 |
+//! | SIMD vector kernels + blocked cores + reused preconditioner buffers | 13.24 | 65.2 |
+//! | + reused objective buffers | 12.92 | 63.6 |
+//!
+//! Tried and dropped (iterations are what count): L-BFGS memory 3/5/7/15/20/30
+//! (random seeds 1/2: 231/297, 213/290, 208/264, 203/278, 196/272, 189/224
+//! against 203/243 at 10); a fixed $\gamma$ of 0.5/1/2 instead of
+//! $\langle s,y\rangle/\langle y,Py\rangle$ (216/277, 203/280, 297/359
+//! with 2.5 evaluations per iteration); $\gamma$ refreshed only every 2, 3,
+//! 5 or 10 iterations, which would drop the second right-hand side of the
+//! preconditioner (seed 2: 262–287 iterations and up to 1.2 evaluations per
+//! iteration); the other Barzilai–Borwein scaling
+//! $\gamma = \langle s, P^{-1}s\rangle/\langle s,y\rangle$, which needs only
+//! $Js$ (295/370 iterations at 3–4 evaluations each); an unprojected
+//! $y = \operatorname{grad} f(x') - \operatorname{grad} f(x)$ (seed 2 ends
+//! at a different, higher local minimum, 0.37284 against 0.37258). The
+//! convergence is linear throughout (the objective gap shrinks about 2.5×
+//! per 10 iterations from iteration 10 to 200), so the iteration count is
+//! set by the conditioning left after the preconditioner. The remaining
+//! per-iteration cost is mostly real flops (≈ 0.9 Mflop of fused
+//! multiply-adds: preconditioner with two right-hand sides 320 k, four
+//! projections 256 k, cost and gradient 192 k), about 50 µs at the rate
+//! faer reaches on these shapes; 10 ms would need ≈ 45 µs per iteration or
+//! fewer iterations.
 
 //! # Trust region against L-BFGS (why L-BFGS stays the default)
 //!
