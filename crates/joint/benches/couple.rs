@@ -15,6 +15,12 @@
 //! (the allocating `Stiefel::retract`; the optimizer's in-place one is
 //! 4–5 µs per factor). `examples/profile.rs` prints iterations and ms per
 //! solve for these problems and the real-data pairs.
+//!
+//! After the SIMD kernels and reused buffers (see `optimize`'s docs):
+//! random seed 1 12.9 ms best of 4 × 40 solves back to back with 14.2 ms
+//! before (same 203 iterations); criterion `couple/random/lbfgs` read
+//! 20.1 ms with the 2 cores at load 5 (14.6 ms quiet before), so not
+//! comparable. The 10 ms target is not met.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
