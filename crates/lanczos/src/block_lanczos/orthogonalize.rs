@@ -245,6 +245,7 @@ impl Scratch {
 /// Makes `w` $B$-orthonormal and $B$-orthogonal to `v`: on return
 /// `w_old` = `v` $C$ + `w` $R$ (to rounding). Returns $(C, R)$. `local`
 /// as in [`project_out`].
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn orthonormalize<O: Operator>(
     op: &O,
     v: MatRef<'_, f64>,
