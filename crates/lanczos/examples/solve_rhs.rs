@@ -32,17 +32,27 @@ fn main() {
     };
     for rhs in widths {
         let mut x = Mat::<f64>::from_fn(n, rhs, |i, j| ((i * 7 + j * 13) % 17) as f64);
-        // The minimum over repetitions (robust to other load).
-        let mut dt = f64::INFINITY;
+        let x0 = x.clone();
+        // Alternate the crate's solve and faer's reference; the minimum
+        // over repetitions is robust to other load.
+        let (mut ours, mut faers) = (f64::INFINITY, f64::INFINITY);
         for _ in 0..reps {
+            x.copy_from(&x0);
             let t = std::time::Instant::now();
             f.solve_in_place(x.as_mut());
-            dt = dt.min(t.elapsed().as_secs_f64());
+            ours = ours.min(t.elapsed().as_secs_f64());
+            let mut y = x0.clone();
+            let t = std::time::Instant::now();
+            f.solve_in_place_reference(y.as_mut());
+            faers = faers.min(t.elapsed().as_secs_f64());
+            let diff = (&x - &y).norm_max() / y.norm_max();
+            assert!(diff < 1e-12, "solves differ by {diff:e}");
         }
         println!(
-            "rhs={rhs:3} min solve={:.2} ms  per vector={:.3} ms",
-            dt * 1e3,
-            dt * 1e3 / rhs as f64
+            "rhs={rhs:3} min solve={:.2} ms (faer {:.2} ms)  per vector={:.3} ms",
+            ours * 1e3,
+            faers * 1e3,
+            ours * 1e3 / rhs as f64
         );
     }
 }

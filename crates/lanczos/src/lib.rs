@@ -114,6 +114,7 @@ mod rng;
 mod shift_invert;
 mod slicing;
 mod solve;
+mod supernodal_solve;
 
 pub use dense::dense_eigen;
 pub use error::EigenError;

@@ -180,6 +180,8 @@ pub struct Factorization {
     par: Par,
     symbolic_seconds: f64,
     numeric_seconds: f64,
+    /// Scratch of the interleaved solve, reused across calls.
+    rows: std::sync::Mutex<Vec<[f64; crate::supernodal_solve::WIDTH]>>,
 }
 
 impl Factorization {
@@ -229,6 +231,7 @@ impl Factorization {
             par,
             symbolic_seconds,
             numeric_seconds: 0.0,
+            rows: std::sync::Mutex::new(Vec::new()),
         };
         f.refactor(pencil, sigma)?;
         Ok(f)
@@ -315,18 +318,47 @@ impl Factorization {
 
     /// `rhs` ← $(A - \sigma B)^{-1}$ `rhs`, all columns at once.
     ///
-    /// faer's column-major supernodal solve. A hand-written row-major one
-    /// (right-hand sides gathered into contiguous rows, four columns of $L$
-    /// per sweep, AVX2 through faer's `pulp` dispatch) was measured on the
-    /// 40,962-vertex icosphere and not kept: CPU time per solve 19 ms
-    /// against 23 ms for 8 right-hand sides, 31 against 32 ms for 16,
-    /// 46 against 43 ms for 24 (`examples/solve_rhs.rs`). Most of the 11,442
-    /// supernodes have 1–3 columns, and both variants reach only about
-    /// 5 GFLOP/s.
+    /// The interleaved supernodal solve of `supernodal_solve` (right-hand
+    /// sides in groups of eight, one cache line per row of the factor's
+    /// update): on the icospheres 1.3–1.5× faster than faer's
+    /// column-major solve for 8 right-hand sides (10,242 vertices: 1.5–1.6
+    /// against 2.3–2.4 ms; 40,962: 12–17 against 16–22 ms, alternated in
+    /// one process, 2 noisy vCPUs). A hand-written row-major variant with
+    /// four columns of $L$ per sweep was measured before and not kept
+    /// (19 against 23 ms at 40,962 vertices); this one differs by applying
+    /// each stored value to a whole 8-wide row, without per-supernode
+    /// kernel calls.
     ///
     /// # Panics
     /// If `rhs.nrows()` is not $n$.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
+        assert_eq!(
+            rhs.nrows(),
+            self.symbolic.nrows(),
+            "solve_in_place: wrong number of rows"
+        );
+        match self.symbolic.raw() {
+            // One or two columns: faer's solve is as fast (measured 0.94
+            // against 1.21 ms for one column at 10,242 vertices).
+            SymbolicCholeskyRaw::Supernodal(sym) if rhs.ncols() > 2 => {
+                let perm = self.symbolic.perm().map(|p| p.arrays().0);
+                // A concurrent caller gets a fresh buffer instead of waiting.
+                let mut fresh = Vec::new();
+                let mut guard = self.rows.try_lock();
+                let buf = match guard.as_deref_mut() {
+                    Ok(b) => b,
+                    Err(_) => &mut fresh,
+                };
+                crate::supernodal_solve::solve_in_place(sym, &self.l_values, perm, rhs, buf);
+            }
+            _ => self.solve_in_place_reference(rhs),
+        }
+    }
+
+    /// faer's own solve ([`LdltRef::solve_in_place_with_conj`]), the
+    /// reference the interleaved solve is tested and benchmarked against.
+    #[doc(hidden)]
+    pub fn solve_in_place_reference(&self, rhs: MatMut<'_, f64>) {
         let k = rhs.ncols();
         let mut mem = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(k, self.par));
         let ldlt = LdltRef::new(&self.symbolic, &self.l_values);

@@ -62,3 +62,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    /// The interleaved supernodal solve against faer's solve and against
+    /// the residual: any width (groups of eight, padded, and the one- and
+    /// two-column fallback), definite and indefinite shifts, both orderings.
+    #[test]
+    fn block_solve_matches_faer_and_the_residual(
+        n in 80usize..180,
+        seed in any::<u64>(),
+        width in 1usize..20,
+        sigma in prop_oneof![Just(-0.01), 0.5f64..3.0],
+        natural in any::<bool>(),
+    ) {
+        use cqhb_lanczos::{Factorization, Ordering};
+        let (a, b) = pencil_parts(n, seed);
+        let p = Pencil::new(a.as_ref(), MassMatrix::Diagonal(&b)).unwrap();
+        let ordering = if natural { Ordering::Natural } else { Ordering::Amd };
+        let Ok(f) = Factorization::new(&p, sigma, ordering, Par::Seq) else {
+            // A shift on an eigenvalue (singular): nothing to compare.
+            return Ok(());
+        };
+        let rhs = faer::Mat::<f64>::from_fn(n, width, |i, j| ((i * 31 + j * 7) % 23) as f64 - 11.0);
+        let mut x = rhs.clone();
+        let mut y = rhs.clone();
+        f.solve_in_place(x.as_mut());
+        f.solve_in_place_reference(y.as_mut());
+        let scale = y.norm_max();
+        prop_assert!((&x - &y).norm_max() <= 1e-10 * scale, "solves differ");
+        let mut kx = faer::Mat::<f64>::zeros(n, width);
+        p.apply_shifted(kx.as_mut(), x.as_ref(), sigma);
+        let res = (&kx - &rhs).norm_max() / rhs.norm_max();
+        prop_assert!(res <= 1e-8, "residual {res:e}");
+    }
+}

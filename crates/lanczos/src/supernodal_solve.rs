@@ -1,0 +1,193 @@
+//! The block solve $X \leftarrow (L D L^\top)^{-1} X$ with faer's
+//! supernodal factor, right-hand sides interleaved by rows.
+//!
+//! faer's own solve keeps $X$ column-major: every supernode costs a
+//! triangular-solve call, a product into a temporary and a scatter whose
+//! row indices touch one cache line *per right-hand side*. Most supernodes
+//! of a mesh Laplacian have 1–4 columns (11,442 supernodes for 40,962
+//! unknowns), so those per-call costs and the strided scatter dominate:
+//! the 8-column solve runs at 5–8 GFLOP/s. Here the right-hand sides are
+//! gathered eight at a time into rows of a row-major buffer (one row = 64
+//! bytes = one cache line), and each stored value $l_{ij}$ of the factor
+//! costs one fused multiply-add of two such rows, column by column
+//! (forward) and row by row (backward), with $D^{-1}$ applied as each
+//! column of the forward sweep completes. The vector width is chosen at
+//! run time by `pulp`, faer's SIMD layer (safe code).
+//!
+//! Same arithmetic as the textbook column-oriented triangular solves:
+//! forward $y_j \mathrel{-}= l_{ij}\,y_i$ in increasing $j$, then
+//! $z = D^{-1} y$, then backward $x_j = z_j - \sum_{i>j} l_{ij} x_i$ in
+//! decreasing $j$; deterministic.
+
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
+use faer::traits::pulp::{Arch, Simd, WithSimd};
+use faer::{MatMut, MatRef};
+
+/// Right-hand sides per row of the interleaved buffer.
+pub(crate) const WIDTH: usize = 8;
+
+type Row = [f64; WIDTH];
+
+/// `x` ← $P^\top (L D L^\top)^{-1} P$ `x` for the supernodal factor given
+/// by `symbolic` and `values` (faer's layout) of the matrix permuted by the
+/// fill-reducing ordering, `perm` its forward array (row `i` of the
+/// permuted system is row `perm[i]` of `x`; `None`: identity), in groups
+/// of [`WIDTH`] columns (the last group padded with zeros). `buf` is
+/// scratch, resized to $n$ rows.
+pub(crate) fn solve_in_place(
+    symbolic: &SymbolicSupernodalCholesky<usize>,
+    values: &[f64],
+    perm: Option<&[usize]>,
+    x: MatMut<'_, f64>,
+    buf: &mut Vec<Row>,
+) {
+    let mut x = x;
+    let n = x.nrows();
+    buf.clear();
+    buf.resize(n, [0.0; WIDTH]);
+    let mut c0 = 0;
+    while c0 < x.ncols() {
+        let w = WIDTH.min(x.ncols() - c0);
+        gather(x.rb().subcols(c0, w), perm, buf);
+        Arch::new().dispatch(Sweep {
+            symbolic,
+            values,
+            rows: buf.as_mut_slice(),
+        });
+        scatter(buf, perm, x.rb_mut().subcols_mut(c0, w));
+        c0 += w;
+    }
+}
+
+use faer::prelude::{Reborrow, ReborrowMut};
+
+fn gather(x: MatRef<'_, f64>, perm: Option<&[usize]>, buf: &mut [Row]) {
+    for j in 0..x.ncols() {
+        let col = x.col(j);
+        match perm {
+            Some(p) => {
+                for (row, &src) in buf.iter_mut().zip(p) {
+                    row[j] = col[src];
+                }
+            }
+            None => {
+                for (i, row) in buf.iter_mut().enumerate() {
+                    row[j] = col[i];
+                }
+            }
+        }
+    }
+    for row in buf.iter_mut() {
+        row[x.ncols()..].fill(0.0);
+    }
+}
+
+fn scatter(buf: &[Row], perm: Option<&[usize]>, x: MatMut<'_, f64>) {
+    let mut x = x;
+    for j in 0..x.ncols() {
+        let mut col = x.rb_mut().col_mut(j);
+        match perm {
+            Some(p) => {
+                for (row, &dst) in buf.iter().zip(p) {
+                    col[dst] = row[j];
+                }
+            }
+            None => {
+                for (i, row) in buf.iter().enumerate() {
+                    col[i] = row[j];
+                }
+            }
+        }
+    }
+}
+
+struct Sweep<'a> {
+    symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    values: &'a [f64],
+    rows: &'a mut [Row],
+}
+
+impl WithSimd for Sweep<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let Sweep {
+            symbolic,
+            values,
+            rows,
+        } = self;
+        let begin = symbolic.supernode_begin();
+        let end = symbolic.supernode_end();
+        let pat_ptr = symbolic.col_ptr_for_row_idx();
+        let val_ptr = symbolic.col_ptr_for_val();
+        let row_idx = symbolic.row_idx();
+        let ns = symbolic.n_supernodes();
+        // Supernode `s`: columns `begin[s]..end[s]` (c of them), stored as a
+        // column-major (c + p) × c block at `val_ptr[s]`, the p rows below
+        // the diagonal block listed in `row_idx[pat_ptr[s]..pat_ptr[s+1]]`.
+        // Forward, with D⁻¹ as each column completes.
+        for s in 0..ns {
+            let (start, c) = (begin[s], end[s] - begin[s]);
+            let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
+            let h = c + pattern.len();
+            let block = &values[val_ptr[s]..val_ptr[s] + h * c];
+            for j in 0..c {
+                let col = &block[j * h..(j + 1) * h];
+                let xj = rows[start + j];
+                for i in j + 1..c {
+                    axpy(simd, &mut rows[start + i], -col[i], &xj);
+                }
+                for (&l, &r) in col[c..].iter().zip(pattern) {
+                    axpy(simd, &mut rows[r], -l, &xj);
+                }
+                scale(simd, &mut rows[start + j], col[j].recip());
+            }
+        }
+        // Backward with Lᵀ.
+        for s in (0..ns).rev() {
+            let (start, c) = (begin[s], end[s] - begin[s]);
+            let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
+            let h = c + pattern.len();
+            let block = &values[val_ptr[s]..val_ptr[s] + h * c];
+            for j in (0..c).rev() {
+                let col = &block[j * h..(j + 1) * h];
+                let mut acc = rows[start + j];
+                for (&l, &r) in col[c..].iter().zip(pattern) {
+                    axpy(simd, &mut acc, -l, &rows[r]);
+                }
+                for i in j + 1..c {
+                    axpy(simd, &mut acc, -col[i], &rows[start + i]);
+                }
+                rows[start + j] = acc;
+            }
+        }
+    }
+}
+
+/// `y` ← `y` + a `x` on one row.
+#[inline(always)]
+fn axpy<S: Simd>(simd: S, y: &mut Row, a: f64, x: &Row) {
+    let (yv, yt) = S::as_mut_simd_f64s(y);
+    let (xv, xt) = S::as_simd_f64s(x);
+    let av = simd.splat_f64s(a);
+    for (y, x) in yv.iter_mut().zip(xv) {
+        *y = simd.mul_add_f64s(av, *x, *y);
+    }
+    for (y, x) in yt.iter_mut().zip(xt) {
+        *y = a.mul_add(*x, *y);
+    }
+}
+
+/// `y` ← a `y` on one row.
+#[inline(always)]
+fn scale<S: Simd>(simd: S, y: &mut Row, a: f64) {
+    let (yv, yt) = S::as_mut_simd_f64s(y);
+    let av = simd.splat_f64s(a);
+    for y in yv.iter_mut() {
+        *y = simd.mul_f64s(av, *y);
+    }
+    for y in yt.iter_mut() {
+        *y *= a;
+    }
+}
