@@ -1,25 +1,47 @@
-//! Throughput of the factorization's multi-right-hand-side solve:
-//! `cargo run --release -p cqhb-lanczos --example solve_rhs -- LEVEL`.
+//! Factorization and multi-right-hand-side solve timings:
+//! `cargo run --release -p cqhb-lanczos --example solve_rhs -- MESH [WIDTH [REPS [ORDERING]]]`.
+//!
+//! `MESH` is an icosphere level or a mesh path; `ORDERING` is `amd`
+//! (default), `nd`, `ls` or `nd:leaf=128,imb=20,...` (see
+//! `examples/common/mod.rs`). Prints the factor length, the minimum
+//! symbolic (ordering included) and numeric factorization times over
+//! `REPS` repetitions, and the minimum solve times.
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 
+mod common;
+
 use cqhb_lanczos::{Factorization, MassMatrix, Pencil};
-use cqhb_laplacian::{Mass, Params as LapParams, assemble};
 use faer::{Mat, Par};
 
 fn main() {
-    let level: u32 = std::env::args().nth(1).map_or(6, |a| a.parse().unwrap());
-    let mesh = cqhb_mesh::synthetic::icosphere(level).unwrap();
-    let (lap, _) = assemble(&mesh, &LapParams::default()).unwrap();
-    let Mass::Diagonal(d) = &lap.mass else {
-        panic!()
-    };
-    let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(d)).unwrap();
-    let f = Factorization::new(&p, -1e-3, Default::default(), Par::Seq).unwrap();
-    let n = p.n();
-    println!("factor_len={}", f.factor_len());
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mesh = args.first().map_or("6", String::as_str);
+    let (lap, d) = common::laplacian(mesh).unwrap();
+    let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(&d)).unwrap();
     // Optional: one width and a repetition count (for `perf stat`).
-    let only: Option<usize> = std::env::args().nth(2).map(|a| a.parse().unwrap());
-    let reps: usize = std::env::args().nth(3).map_or(15, |a| a.parse().unwrap());
+    let only: Option<usize> = args.get(1).map(|a| a.parse().unwrap());
+    let reps: usize = args.get(2).map_or(15, |a| a.parse().unwrap());
+    let ordering = common::ordering(args.get(3).map_or("amd", String::as_str)).unwrap();
+    let fact_reps = reps.clamp(1, 5);
+    let mut sym = f64::INFINITY;
+    let mut num = f64::INFINITY;
+    let mut f = Factorization::new(&p, -1e-3, ordering, Par::Seq).unwrap();
+    for r in 0..fact_reps {
+        if r > 0 {
+            f = Factorization::new(&p, -1e-3, ordering, Par::Seq).unwrap();
+        }
+        sym = sym.min(f.symbolic_seconds());
+        num = num.min(f.numeric_seconds());
+    }
+    for _ in 0..fact_reps {
+        f.refactor(&p, -1e-3).unwrap();
+        num = num.min(f.numeric_seconds());
+    }
+    let n = p.n();
+    println!(
+        "n={n} ordering={ordering:?} factor_len={} symbolic={sym:.4}s numeric={num:.4}s",
+        f.factor_len()
+    );
     let widths = match only {
         Some(w) => vec![w],
         None => vec![1, 4, 8, 12, 16, 24, 32, 48],

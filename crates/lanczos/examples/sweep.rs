@@ -1,32 +1,48 @@
-//! Timing sweep: `cargo run --release --example sweep -p cqhb-lanczos -- LEVEL K [BLOCK [BASIS]]`.
+//! Timing sweep:
+//! `cargo run --release --example sweep -p cqhb-lanczos -- MESH K [BLOCK [BASIS [SLICE]]] [ORDERING]`.
+//!
+//! `MESH` is an icosphere level or a mesh path; `ORDERING` (a trailing
+//! non-numeric argument) is `amd`, `nd`, `ls` or `nd:leaf=128,...` (see
+//! `examples/common/mod.rs`); default: the library's default.
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 
+mod common;
+
 use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
-use cqhb_laplacian::{Mass, Params as LapParams, assemble};
 
 fn main() {
-    let args: Vec<usize> = std::env::args()
-        .skip(1)
-        .map(|a| a.parse().unwrap())
-        .collect();
-    let level = args.first().copied().unwrap_or(5) as u32;
-    let k = args.get(1).copied().unwrap_or(50);
-    let mesh = cqhb_mesh::synthetic::icosphere(level).unwrap();
-    let (lap, _) = assemble(&mesh, &LapParams::default()).unwrap();
-    let Mass::Diagonal(d) = &lap.mass else {
-        panic!()
+    let mut raw: Vec<String> = std::env::args().skip(1).collect();
+    let mesh = if raw.is_empty() {
+        "5".to_string()
+    } else {
+        raw.remove(0)
     };
+    let ordering = match raw.last() {
+        Some(a) if a.parse::<usize>().is_err() => {
+            let o = common::ordering(a).unwrap();
+            raw.pop();
+            Some(o)
+        }
+        _ => None,
+    };
+    let args: Vec<usize> = raw.iter().map(|a| a.parse().unwrap()).collect();
+    let k = args.first().copied().unwrap_or(50);
+    let (lap, d) = common::laplacian(&mesh).unwrap();
+    let d = &d;
     let p = Pencil::new(lap.stiffness.as_ref(), MassMatrix::Diagonal(d)).unwrap();
     let mut params = Params::with_k(k);
-    if let Some(b) = args.get(2) {
+    if let Some(o) = ordering {
+        params.ordering = o;
+    }
+    if let Some(b) = args.get(1) {
         if *b > 0 {
             params.block_size = Some(*b);
         }
     }
-    if let Some(m) = args.get(3).filter(|m| **m > 0) {
+    if let Some(m) = args.get(2).filter(|m| **m > 0) {
         params.max_basis = Some(*m);
     }
-    if let Some(s) = args.get(4) {
+    if let Some(s) = args.get(3) {
         params.slice_size = *s;
         params.slice_threshold = *s;
     }
@@ -47,7 +63,8 @@ fn main() {
             }
         }
         println!(
-            "n={} k={k} b={} m={} total={:.3}s factor={:.3}s solve={:.3}s [op {:.3} orth {:.3} rr {:.3} res {:.3}] iters={} restarts={} solves={} maxres={:.1e} orth={orth:.1e} checks={:?} wall={:.3}",
+            "ordering={:?} n={} k={k} b={} m={} total={:.3}s factor={:.3}s solve={:.3}s [op {:.3} orth {:.3} rr {:.3} res {:.3}] iters={} restarts={} solves={} maxres={:.1e} orth={orth:.1e} checks={:?} wall={:.3}",
+            params.ordering,
             i.n,
             i.block_size,
             i.max_basis,

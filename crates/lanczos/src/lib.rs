@@ -106,6 +106,7 @@ mod info;
 mod kernels;
 pub mod npy;
 mod operator;
+pub mod ordering;
 mod output;
 mod params;
 mod pencil;
@@ -120,6 +121,7 @@ pub use error::EigenError;
 pub use inertia::{Inertia, count_below};
 pub use info::{InertiaCheck, Info, Method, Profile};
 pub use operator::{Operator, PencilOperator};
+pub use ordering::{NestedDissectionParams, SeparatorMethod, nested_dissection};
 pub use output::{EIGS_JSON, EVALS_FILE, EVECS_FILE, report_json, write_outputs};
 pub use params::{
     AUTO_SHIFT_FACTOR, DEFAULT_BLOCK_SIZE, DEFAULT_DENSE_THRESHOLD, DEFAULT_K,

@@ -17,10 +17,12 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, supernodal::SupernodalLdltRef,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::perm::PermRef;
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::error::EigenError;
 use crate::inertia::Inertia;
+use crate::ordering::{NestedDissectionParams, inverse, nested_dissection};
 use crate::pencil::{MassMatrix, Pencil};
 
 /// The fill-reducing ordering of the symbolic factorization.
@@ -33,6 +35,13 @@ pub enum Ordering {
     /// The natural order (no permutation): only for tests and comparisons;
     /// the fill is catastrophic on meshes.
     Natural,
+    /// Graph nested dissection ([`nested_dissection`](crate::ordering::nested_dissection))
+    /// with the default [`NestedDissectionParams`], passed to faer as a
+    /// custom permutation.
+    NestedDissection,
+    /// Nested dissection with explicit parameters (for tuning and
+    /// measurements).
+    NestedDissectionWith(NestedDissectionParams),
 }
 
 /// The union pattern of $A$ and $B$ and where each of their stored values
@@ -204,9 +213,25 @@ impl Factorization {
             None,
             pattern.row_idx.clone(),
         );
-        let ord = match ordering {
-            Ordering::Amd => SymmetricOrdering::Amd,
-            Ordering::Natural => SymmetricOrdering::Identity,
+        let nd = match ordering {
+            Ordering::NestedDissection => Some(NestedDissectionParams::default()),
+            Ordering::NestedDissectionWith(p) => Some(p),
+            Ordering::Amd | Ordering::Natural => None,
+        };
+        let nd_perm = match nd {
+            Some(p) => {
+                let fwd = nested_dissection(n, &pattern.col_ptr, &pattern.row_idx, &p)?;
+                let inv = inverse(&fwd);
+                Some((fwd, inv))
+            }
+            None => None,
+        };
+        let ord = match (&nd_perm, ordering) {
+            (Some((fwd, inv)), _) => {
+                SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n))
+            }
+            (None, Ordering::Natural) => SymmetricOrdering::Identity,
+            (None, _) => SymmetricOrdering::Amd,
         };
         let symbolic = factorize_symbolic_cholesky(
             sym.as_ref(),
