@@ -710,14 +710,22 @@ fn refine_separator(g: &Graph, side: &mut [u8], max_side: i64, passes: usize) {
                 .map(|(u, _)| g.vw[u])
                 .sum::<i64>()
     };
+    // Separator vertices (a superset, filtered at each pass).
+    let mut seps: Vec<usize> = (0..n).filter(|&v| side[v] == 2).collect();
+    let mut seen = vec![usize::MAX; n];
+    let mut heaps = [BinaryHeap::new(), BinaryHeap::new()];
     for pass in 0..passes {
-        let mut heaps = [BinaryHeap::new(), BinaryHeap::new()];
-        for v in 0..n {
-            if side[v] == 2 {
-                for to in 0..2 {
-                    gain[to][v] = gain_into(v, to, side);
-                    heaps[to].push((gain[to][v], v));
-                }
+        heaps[0].clear();
+        heaps[1].clear();
+        seps.retain(|&v| {
+            let keep = side[v] == 2 && seen[v] != pass;
+            seen[v] = pass;
+            keep
+        });
+        for &v in &seps {
+            for to in 0..2 {
+                gain[to][v] = gain_into(v, to, side);
+                heaps[to].push((gain[to][v], v));
             }
         }
         log.clear();
@@ -803,6 +811,7 @@ fn refine_separator(g: &Graph, side: &mut [u8], max_side: i64, passes: usize) {
                 }
             }
         }
+        seps.extend(log.iter().map(|&(x, _)| x));
         while log.len() > best_len {
             let Some((x, old)) = log.pop() else { break };
             pw[usize::from(side[x])] -= g.vw[x];
