@@ -11,13 +11,13 @@ use std::time::Instant;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::{LdltError, LdltRegularization};
+use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
     factorize_symbolic_cholesky, supernodal::SupernodalLdltRef,
 };
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::perm::PermRef;
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::error::EigenError;
@@ -35,9 +35,44 @@ pub enum Ordering {
     /// The natural order (no permutation): only for tests and comparisons;
     /// the fill is catastrophic on meshes.
     Natural,
-    /// Graph nested dissection ([`nested_dissection`](crate::ordering::nested_dissection))
+    /// Graph nested dissection ([`nested_dissection`](crate::ordering::nested_dissection):
+    /// multilevel vertex separators, AMD on parts of at most 200 vertices)
     /// with the default [`NestedDissectionParams`], passed to faer as a
-    /// custom permutation.
+    /// custom permutation. Not the default: measured, it shortens the
+    /// factor on icospheres but lengthens it on real meshes, and its
+    /// ordering costs more than it saves in a full eigensolve.
+    ///
+    /// Measured on the 2-core development machine, shared with other
+    /// builds (minima of 3 back-to-back A/B runs; `examples/solve_rhs`
+    /// for the factor length, the symbolic factorization with the ordering
+    /// included, the numeric factorization and a solve with 8 right-hand
+    /// sides at $\sigma = -10^{-3}$; `examples/sweep MESH 50` for the full
+    /// eigensolve, $k = 50$). Factor length in stored values, AMD / ND:
+    ///
+    /// | mesh | $n$ | factor length | symbolic (s) | numeric (s) | 8-RHS solve (ms) | `sweep` total (s) |
+    /// |---|---|---|---|---|---|---|
+    /// | icosphere 5 | 10,242 | 640,036 / 567,461 (−11 %) | 0.005 / 0.034 | 0.009 / 0.007 | 2.2 / 1.8 | 0.36 / 0.39 |
+    /// | icosphere 6 | 40,962 | 3,351,280 / 2,651,399 (−21 %) | 0.028 / 0.168 | 0.054 / 0.039 | 12.6 / 9.9 | 1.22 / 1.32 (quiet run); 2.08 / 1.95 (loaded) |
+    /// | icosphere 7 | 163,842 | 16,327,605 / 11,978,467 (−27 %) | 0.151 / 0.871 | 0.343 / 0.202 | 79.6 / 66.8 | |
+    /// | armadillo | 43,243 | 1,442,528 / 1,725,110 (+20 %) | 0.044 / 0.232 | 0.031 / 0.034 | 9.4 / 15.8 | |
+    /// | camel (Sumner) | 21,887 | 611,367 / 754,555 (+23 %) | 0.019 / 0.125 | 0.013 / 0.018 | 3.8 / 4.1 | |
+    /// | TOSCA david0 | 5,000 | 127,817 / 170,381 (+33 %) | 0.004 / 0.021 | 0.003 / 0.003 | 0.73 / 0.72 | |
+    ///
+    /// On the icosphere the factor shrinks as nested-dissection theory for
+    /// planar graphs predicts ($O(n \log n)$ fill, Lipton, Rose & Tarjan
+    /// 1979; AMD has no such bound), the
+    /// numeric factorization gets 1.3–1.7 times faster and the solves
+    /// about 1.2 times, but in the eigensolve (one symbolic, two numeric
+    /// factorizations, 264 solves of one vector each for 40K) the gain in
+    /// the operator (about 0.06 s of 1.2 s at 40K) is eaten by the ordering
+    /// (0.14 s more than AMD); at 10K ND is slower end to end. Real meshes
+    /// (thin limbs, uneven sampling) are ordered better by minimum degree:
+    /// tuning did not close the gap (armadillo, factor length: leaf size
+    /// 400: 1.69M, 3000: 1.62M, imbalance 100 %: 1.65M, best of 3
+    /// separators: 1.61M, against AMD's 1.44M). George–Liu level-structure
+    /// separators ([`SeparatorMethod::LevelStructure`](crate::ordering::SeparatorMethod::LevelStructure))
+    /// are as good on icospheres (2,659,237 at 40K, ordering 0.05 s) but
+    /// poor on real meshes (armadillo 3,336,139, camel 1,505,588).
     NestedDissection,
     /// Nested dissection with explicit parameters (for tuning and
     /// measurements).
@@ -227,9 +262,7 @@ impl Factorization {
             None => None,
         };
         let ord = match (&nd_perm, ordering) {
-            (Some((fwd, inv)), _) => {
-                SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n))
-            }
+            (Some((fwd, inv)), _) => SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n)),
             (None, Ordering::Natural) => SymmetricOrdering::Identity,
             (None, _) => SymmetricOrdering::Amd,
         };
