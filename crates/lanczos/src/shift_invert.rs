@@ -51,8 +51,8 @@ pub enum Ordering {
     ///
     /// | mesh | $n$ | factor length | symbolic (s) | numeric (s) | 8-RHS solve (ms) | `sweep` total (s) |
     /// |---|---|---|---|---|---|---|
-    /// | icosphere 5 | 10,242 | 640,036 / 567,461 (−11 %) | 0.005 / 0.034 | 0.009 / 0.007 | 2.2 / 1.8 | 0.36 / 0.39 |
-    /// | icosphere 6 | 40,962 | 3,351,280 / 2,651,399 (−21 %) | 0.028 / 0.168 | 0.054 / 0.039 | 12.6 / 9.9 | 1.22 / 1.32 (quiet run); 2.08 / 1.95 (loaded) |
+    /// | icosphere 5 | 10,242 | 640,036 / 567,461 (−11 %) | 0.005 / 0.034 | 0.009 / 0.007 | 2.2 / 1.8 | 0.237 / 0.247 |
+    /// | icosphere 6 | 40,962 | 3,351,280 / 2,651,399 (−21 %) | 0.028 / 0.168 | 0.054 / 0.039 | 12.6 / 9.9 | 1.35 / 1.37 (another run: 1.22 / 1.32) |
     /// | icosphere 7 | 163,842 | 16,327,605 / 11,978,467 (−27 %) | 0.151 / 0.871 | 0.343 / 0.202 | 79.6 / 66.8 | |
     /// | armadillo | 43,243 | 1,442,528 / 1,725,110 (+20 %) | 0.044 / 0.232 | 0.031 / 0.034 | 9.4 / 15.8 | |
     /// | camel (Sumner) | 21,887 | 611,367 / 754,555 (+23 %) | 0.019 / 0.125 | 0.013 / 0.018 | 3.8 / 4.1 | |
@@ -65,7 +65,10 @@ pub enum Ordering {
     /// about 1.2 times, but in the eigensolve (one symbolic, two numeric
     /// factorizations, 264 solves of one vector each for 40K) the gain in
     /// the operator (about 0.06 s of 1.2 s at 40K) is eaten by the ordering
-    /// (0.14 s more than AMD); at 10K ND is slower end to end. Real meshes
+    /// (0.14 s more than AMD): a tie at 40K within the noise, and at 10K ND
+    /// is 4 % slower end to end (the `factor=` part of `sweep`, ordering
+    /// included: 0.024 against 0.050 s at 10K, 0.154 against 0.260 s at
+    /// 40K). Real meshes
     /// (thin limbs, uneven sampling) are ordered better by minimum degree:
     /// tuning did not close the gap (armadillo, factor length: leaf size
     /// 400: 1.69M, 3000: 1.62M, imbalance 100 %: 1.65M, best of 3
