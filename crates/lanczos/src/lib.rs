@@ -10,7 +10,9 @@
 //!   $B$ inner product with eigenvalues $\theta = 1/(\lambda - \sigma)$; the
 //!   eigenvalues nearest $\sigma$ are the $\theta$ largest in modulus.
 //!   $A - \sigma B = P L D L^\top P^\top$ is factored once by faer's sparse
-//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]); the
+//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]; a graph
+//!   nested dissection, [`Ordering::NestedDissection`], is available and
+//!   measured there); the
 //!   symbolic part is reusable across shifts and meshes of one connectivity
 //!   ([`Factorization::refactor`]).
 //! - **Block Krylov–Schur** (block Lanczos with thick restart), full
