@@ -10,7 +10,9 @@
 //!   $B$ inner product with eigenvalues $\theta = 1/(\lambda - \sigma)$; the
 //!   eigenvalues nearest $\sigma$ are the $\theta$ largest in modulus.
 //!   $A - \sigma B = P L D L^\top P^\top$ is factored once by faer's sparse
-//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]); the
+//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]; a graph
+//!   nested dissection, [`Ordering::NestedDissection`], is available and
+//!   measured there); the
 //!   symbolic part is reusable across shifts and meshes of one connectivity
 //!   ([`Factorization::refactor`]).
 //! - **Block Krylov–Schur** (block Lanczos with thick restart), full
@@ -106,6 +108,7 @@ mod info;
 mod kernels;
 pub mod npy;
 mod operator;
+pub mod ordering;
 mod output;
 mod params;
 mod pencil;
@@ -121,6 +124,7 @@ pub use error::EigenError;
 pub use inertia::{Inertia, count_below};
 pub use info::{InertiaCheck, Info, Method, Profile};
 pub use operator::{Operator, PencilOperator};
+pub use ordering::{NestedDissectionParams, SeparatorMethod, nested_dissection};
 pub use output::{EIGS_JSON, EVALS_FILE, EVECS_FILE, report_json, write_outputs};
 pub use params::{
     AUTO_SHIFT_FACTOR, DEFAULT_BLOCK_SIZE, DEFAULT_DENSE_THRESHOLD, DEFAULT_K,
