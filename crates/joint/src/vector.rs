@@ -161,6 +161,67 @@ pub(crate) fn axpy_dot(y: &mut [f64], alpha: f64, x: &[f64], z: &[f64]) -> f64 {
     Arch::new().dispatch(Op(y, alpha, x, z))
 }
 
+/// `out` $\leftarrow a + t d$ (one fused multiply-add per entry); returns
+/// whether every entry of `out` is finite.
+///
+/// # Panics
+///
+/// If the lengths differ.
+pub(crate) fn add_scaled(out: &mut [f64], a: &[f64], t: f64, d: &[f64]) -> bool {
+    assert!(a.len() == out.len() && d.len() == out.len());
+    struct Op<'a>(&'a mut [f64], &'a [f64], f64, &'a [f64]);
+    impl WithSimd for Op<'_> {
+        type Output = bool;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> bool {
+            let Op(out, a, t, d) = self;
+            let (oh, ot) = S::as_mut_simd_f64s(out);
+            let (ah, at) = S::as_simd_f64s(a);
+            let (dh, dt) = S::as_simd_f64s(d);
+            let tv = simd.splat_f64s(t);
+            // v - v is 0 for finite v and NaN otherwise (no overflow possible).
+            let mut acc = simd.splat_f64s(0.0);
+            for ((o, a), d) in oh.iter_mut().zip(ah).zip(dh) {
+                *o = simd.mul_add_f64s(tv, *d, *a);
+                acc = simd.add_f64s(acc, simd.sub_f64s(*o, *o));
+            }
+            let mut tail = 0.0;
+            for ((o, a), d) in ot.iter_mut().zip(at).zip(dt) {
+                *o = t.mul_add(*d, *a);
+                tail += *o - *o;
+            }
+            (simd.reduce_sum_f64s(acc) + tail) == 0.0
+        }
+    }
+    Arch::new().dispatch(Op(out, a, t, d))
+}
+
+/// Whether every entry of `v` is finite (one SIMD pass: $v - v$ is $0$ for
+/// finite $v$ and NaN otherwise).
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    struct Op<'a>(&'a [f64]);
+    impl WithSimd for Op<'_> {
+        type Output = bool;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> bool {
+            let (vh, vt) = S::as_simd_f64s(self.0);
+            let (v2, v1) = pulp::as_arrays::<2, _>(vh);
+            let mut acc = [simd.splat_f64s(0.0); 2];
+            for v in v2 {
+                for l in 0..2 {
+                    acc[l] = simd.add_f64s(acc[l], simd.sub_f64s(v[l], v[l]));
+                }
+            }
+            for v in v1 {
+                acc[0] = simd.add_f64s(acc[0], simd.sub_f64s(*v, *v));
+            }
+            let tail: f64 = vt.iter().map(|v| v - v).sum();
+            (simd.reduce_sum_f64s(simd.add_f64s(acc[0], acc[1])) + tail) == 0.0
+        }
+    }
+    Arch::new().dispatch(Op(v))
+}
+
 /// $y \leftarrow \alpha y$.
 pub(crate) fn scale(y: &mut [f64], alpha: f64) {
     struct Op<'a>(&'a mut [f64], f64);
@@ -310,6 +371,21 @@ mod tests {
                 assert!((u - v).abs() <= 1e-14);
             }
             assert!((d - naive(&expect, &c)).abs() <= tol);
+            let mut y = vec![0.0; n];
+            assert!(add_scaled(&mut y, &a, 0.3, &b));
+            for ((u, a), b) in y.iter().zip(&a).zip(&b) {
+                assert!((u - (a + 0.3 * b)).abs() <= 1e-14);
+            }
+            assert!(all_finite(&y));
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                if n > 0 {
+                    let mut z = a.clone();
+                    z[n / 2] = bad;
+                    assert!(!all_finite(&z));
+                    assert!(!add_scaled(&mut y, &z, 0.3, &b));
+                    assert!(!add_scaled(&mut y, &a, 0.3, &z));
+                }
+            }
             let mut y = a.clone();
             axpy(&mut y, 0.3, &b);
             scale(&mut y, 2.0);

@@ -73,18 +73,14 @@ impl Layout {
     }
 }
 
-pub(crate) use crate::vector::{axpy, axpy_dot, dot, dot3, scale};
-
-/// Whether every entry is finite.
-pub(crate) fn all_finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
+pub(crate) use crate::vector::{all_finite, axpy, axpy_dot, dot, dot3, scale};
 
 /// Per-factor scratch of the projection and the retraction.
 #[derive(Debug)]
 pub(crate) struct Scratch {
-    /// $p\times p$ per factor.
-    small: Vec<Mat<f64>>,
+    /// $p\times p$ per factor, column-major and contiguous (so that the
+    /// small scalar loops index a plain slice).
+    small: Vec<Vec<f64>>,
 }
 
 impl Scratch {
@@ -93,7 +89,7 @@ impl Scratch {
             small: layout
                 .shapes
                 .iter()
-                .map(|&(_, c)| Mat::zeros(c, c))
+                .map(|&(_, c)| vec![0.0; c * c])
                 .collect(),
         }
     }
@@ -102,35 +98,35 @@ impl Scratch {
 /// $v \leftarrow \Pi_x(v)$ factor-wise: $V_s \leftarrow V_s - X_s\operatorname{sym}(X_s^\top V_s)$.
 pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &mut Scratch) {
     for (s, a) in x.iter().enumerate() {
+        let p = a.ncols();
         let sym = &mut scratch.small[s];
         matmul(
-            sym.as_mut(),
+            MatMut::from_column_major_slice_mut(sym, p, p),
             Accum::Replace,
             a.as_ref().transpose(),
             layout.factor(v, s),
             1.0,
             Par::Seq,
         );
-        symmetrize(sym);
+        symmetrize(sym, p);
         matmul(
             layout.factor_mut(v, s),
             Accum::Add,
             a.as_ref(),
-            sym.as_ref(),
+            MatRef::from_column_major_slice(sym, p, p),
             -1.0,
             Par::Seq,
         );
     }
 }
 
-/// $S \leftarrow (S + S^\top)/2$ for a square `s`.
-fn symmetrize(s: &mut Mat<f64>) {
-    let p = s.nrows();
+/// $S \leftarrow (S + S^\top)/2$ for the column-major $p\times p$ `s`.
+fn symmetrize(s: &mut [f64], p: usize) {
     for j in 0..p {
         for i in 0..j {
-            let m = 0.5 * (s[(i, j)] + s[(j, i)]);
-            s[(i, j)] = m;
-            s[(j, i)] = m;
+            let m = 0.5 * (s[i + j * p] + s[j + i * p]);
+            s[i + j * p] = m;
+            s[j + i * p] = m;
         }
     }
 }
@@ -163,12 +159,8 @@ pub(crate) fn retract(
         let (r, c) = layout.shapes[s];
         let mut finite = true;
         for j in 0..c {
-            let (yj, aj) = (y.col_as_slice_mut(j), a.col_as_slice(j));
             let dj = &d[layout.offsets[s] + j * r..layout.offsets[s] + (j + 1) * r];
-            for ((y, a), d) in yj.iter_mut().zip(aj).zip(dj) {
-                *y = a + t * d;
-                finite &= y.is_finite();
-            }
+            finite &= crate::vector::add_scaled(y.col_as_slice_mut(j), a.col_as_slice(j), t, dj);
         }
         if !finite {
             return Err(ManifoldError::NonFinite);
@@ -201,48 +193,25 @@ pub(crate) fn retract(
 /// well conditioned. `false` (with `y` unchanged only if the first pass
 /// failed) when $Y$ is too ill-conditioned; the caller then uses Householder
 /// QR on the *current* `y` (the same Q factor: a triangular transformation
-/// with positive diagonal does not change it).
-fn cholesky_qr_in_place(y: &mut Mat<f64>, l: &mut Mat<f64>) -> bool {
+/// with positive diagonal does not change it). `l` is $p\times p$
+/// column-major scratch.
+fn cholesky_qr_in_place(y: &mut Mat<f64>, l: &mut [f64]) -> bool {
+    let p = y.ncols();
     for _ in 0..2 {
         matmul(
-            l.as_mut(),
+            MatMut::from_column_major_slice_mut(l, p, p),
             Accum::Replace,
             y.as_ref().transpose(),
             y.as_ref(),
             1.0,
             Par::Seq,
         );
-        let p = l.nrows();
-        let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0_f64);
-        // In-place lower Cholesky (the upper triangle is zeroed).
-        for j in 0..p {
-            let mut d = l[(j, j)];
-            for k in 0..j {
-                d -= l[(j, k)] * l[(j, k)];
-            }
-            if !(d > 0.0 && d.is_finite()) {
-                return false;
-            }
-            let d = d.sqrt();
-            max_pivot = max_pivot.max(d);
-            min_pivot = min_pivot.min(d);
-            if d < CHOLQR_MIN_PIVOT_RATIO * max_pivot {
-                return false;
-            }
-            l[(j, j)] = d;
-            let inv = 1.0 / d;
-            for i in j + 1..p {
-                let mut v = l[(i, j)];
-                for k in 0..j {
-                    v -= l[(i, k)] * l[(j, k)];
-                }
-                l[(i, j)] = v * inv;
-                l[(j, i)] = 0.0;
-            }
-        }
+        let Some((min_pivot, max_pivot)) = cholesky_in_place(l, p) else {
+            return false;
+        };
         // Y Lᵀ⁻¹: solve L Yᵀ_new = Yᵀ.
         faer::linalg::triangular_solve::solve_lower_triangular_in_place(
-            l.as_ref(),
+            MatRef::from_column_major_slice(l, p, p),
             y.as_mut().transpose_mut(),
             Par::Seq,
         );
@@ -251,4 +220,42 @@ fn cholesky_qr_in_place(y: &mut Mat<f64>, l: &mut Mat<f64>) -> bool {
         }
     }
     true
+}
+
+/// In-place lower Cholesky factor $L$ of the column-major $p\times p$ `l`
+/// (its lower triangle is read; the upper triangle is zeroed), column by
+/// column with the trailing update on contiguous column slices (the same
+/// operations in the same order as the textbook row-oriented loop, so the
+/// same rounding). Returns the smallest and largest pivot, or `None` when a
+/// pivot is not positive and finite or falls below
+/// [`CHOLQR_MIN_PIVOT_RATIO`] times the largest one so far.
+fn cholesky_in_place(l: &mut [f64], p: usize) -> Option<(f64, f64)> {
+    let (mut min_pivot, mut max_pivot) = (f64::INFINITY, 0.0_f64);
+    for j in 0..p {
+        let (head, tail) = l.split_at_mut((j + 1) * p);
+        let col = &mut head[j * p..];
+        let d = col[j];
+        if !(d > 0.0 && d.is_finite()) {
+            return None;
+        }
+        let d = d.sqrt();
+        max_pivot = max_pivot.max(d);
+        min_pivot = min_pivot.min(d);
+        if d < CHOLQR_MIN_PIVOT_RATIO * max_pivot {
+            return None;
+        }
+        col[..j].fill(0.0);
+        col[j] = d;
+        let inv = 1.0 / d;
+        for v in &mut col[j + 1..] {
+            *v *= inv;
+        }
+        for (c, next) in (j + 1..p).zip(tail.chunks_exact_mut(p)) {
+            let lcj = col[c];
+            for (v, lij) in next[c..].iter_mut().zip(&col[c..]) {
+                *v -= lij * lcj;
+            }
+        }
+    }
+    Some((min_pivot, max_pivot))
 }

@@ -1,0 +1,114 @@
+//! Deterministic work counts of one default L-BFGS solve on the bench
+//! problems (k = 20, k' = 40, l = 40): iterations, cost evaluations,
+//! preconditioner calls and right-hand sides, and the time per solve and
+//! per iteration (best of `CQHB_REPEATS`, default 20, back to back).
+//!
+//! `cargo run --release -p cqhb-joint --example count`
+#![allow(clippy::print_stdout, clippy::unwrap_used)]
+
+#[path = "../benches/problems/mod.rs"]
+mod problems;
+
+use std::cell::Cell;
+use std::time::Instant;
+
+use cqhb_joint::optimize::{OptimizeError, minimize};
+use cqhb_joint::{Cost, CoupleParams, CoupledProblem, Coupling, ShapeSpectrum};
+use faer::Mat;
+use problems::{K, near_isometric_problem, random_problem};
+
+/// A cost that counts the calls of the one it wraps.
+struct Counting<'a> {
+    inner: &'a CoupledProblem,
+    evaluations: Cell<usize>,
+    precondition_calls: Cell<usize>,
+    precondition_vectors: Cell<usize>,
+}
+
+impl Cost for Counting<'_> {
+    fn value(&self, x: &[Mat<f64>]) -> f64 {
+        self.inner.value(x)
+    }
+    fn value_and_gradient(&self, x: &[Mat<f64>], grad: &mut [Mat<f64>]) -> f64 {
+        self.evaluations.set(self.evaluations.get() + 1);
+        self.inner.value_and_gradient(x, grad)
+    }
+    fn precondition_flat(&self, x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {
+        self.precondition_calls
+            .set(self.precondition_calls.get() + 1);
+        self.precondition_vectors
+            .set(self.precondition_vectors.get() + vectors.len());
+        self.inner.precondition_flat(x, vectors)
+    }
+}
+
+fn main() {
+    let repeats: usize = std::env::var("CQHB_REPEATS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let params = CoupleParams::new(K);
+    let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
+    for seed in 1..=2 {
+        let (s, c) = random_problem(seed);
+        cases.push((format!("random/{seed}"), s, c));
+    }
+    if std::env::var_os("CQHB_NEAR_ISO").is_some() {
+        for seed in 1..=2 {
+            let (s, c) = near_isometric_problem(seed);
+            cases.push((format!("near_iso/{seed}"), s, c));
+        }
+    }
+    for (name, shapes, couplings) in &cases {
+        let problem = CoupledProblem::new(
+            shapes,
+            couplings,
+            K,
+            params.mu,
+            params.penalty,
+            params.eigenvalue_scaling,
+            params.coupling_scaling,
+        )
+        .unwrap();
+        let x0 = cqhb_joint::init::sign_init(shapes, couplings, K, Some(1e-3));
+        let mut best = f64::INFINITY;
+        let mut last = None;
+        for _ in 0..repeats {
+            let counting = Counting {
+                inner: &problem,
+                evaluations: Cell::new(0),
+                precondition_calls: Cell::new(0),
+                precondition_vectors: Cell::new(0),
+            };
+            let t = Instant::now();
+            let info = match minimize(&counting, problem.manifold(), x0.clone(), &params.optimizer)
+            {
+                Ok((_, info)) => info,
+                Err(OptimizeError::NotConverged { info, .. }) => *info,
+                Err(e) => panic!("{e}"),
+            };
+            best = best.min(t.elapsed().as_secs_f64());
+            last = Some((
+                info,
+                counting.evaluations.get(),
+                counting.precondition_calls.get(),
+                counting.precondition_vectors.get(),
+            ));
+        }
+        let (info, ev, pc, pv) = last.unwrap();
+        let it = info.iterations.max(1) as f64;
+        println!(
+            "{name:>11}: {:4} it {:4} ev {:4} P calls {:4} P rhs ({:.2}/it) fallbacks {} f={:.8e} {:?} {:7.3} ms {:5.1} us/it",
+            info.iterations,
+            ev,
+            pc,
+            pv,
+            pv as f64 / it,
+            info.steepest_descent_fallbacks,
+            info.final_objective,
+            info.stop_reason,
+            best * 1e3,
+            best * 1e6 / it,
+        );
+    }
+}
