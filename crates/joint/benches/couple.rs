@@ -21,6 +21,14 @@
 //! before (same 203 iterations); criterion `couple/random/lbfgs` read
 //! 20.1 ms with the 2 cores at load 5 (14.6 ms quiet before), so not
 //! comparable. The 10 ms target is not met.
+//!
+//! After the SIMD retraction and finiteness checks: the optimizer alone
+//! (`examples/count.rs`) 12.31 → 11.84 ms on random seed 1 and
+//! 14.70 → 14.18 ms on seed 2, best of 5 × 20 back to back on loaded
+//! cores (same 203/242 iterations, 2 preconditioner right-hand sides per
+//! iteration); the machine was never quiet enough for a comparable
+//! criterion number. One preconditioner application per iteration (via
+//! P D in place of P y) was tried and dropped: 278/286 iterations.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;

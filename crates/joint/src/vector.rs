@@ -185,12 +185,12 @@ pub(crate) fn add_scaled(out: &mut [f64], a: &[f64], t: f64, d: &[f64]) -> bool 
                 *o = simd.mul_add_f64s(tv, *d, *a);
                 acc = simd.add_f64s(acc, simd.sub_f64s(*o, *o));
             }
-            let mut tail = 0.0;
+            let mut tail = true;
             for ((o, a), d) in ot.iter_mut().zip(at).zip(dt) {
                 *o = t.mul_add(*d, *a);
-                tail += *o - *o;
+                tail &= o.is_finite();
             }
-            (simd.reduce_sum_f64s(acc) + tail) == 0.0
+            tail && simd.reduce_sum_f64s(acc) == 0.0
         }
     }
     Arch::new().dispatch(Op(out, a, t, d))
@@ -215,8 +215,8 @@ pub(crate) fn all_finite(v: &[f64]) -> bool {
             for v in v1 {
                 acc[0] = simd.add_f64s(acc[0], simd.sub_f64s(*v, *v));
             }
-            let tail: f64 = vt.iter().map(|v| v - v).sum();
-            (simd.reduce_sum_f64s(simd.add_f64s(acc[0], acc[1])) + tail) == 0.0
+            vt.iter().all(|v| v.is_finite())
+                && simd.reduce_sum_f64s(simd.add_f64s(acc[0], acc[1])) == 0.0
         }
     }
     Arch::new().dispatch(Op(v))

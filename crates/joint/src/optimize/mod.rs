@@ -137,6 +137,49 @@
 //! projections 256 k, cost and gradient 192 k), about 50 µs at the rate
 //! faer reaches on these shapes; 10 ms would need ≈ 45 µs per iteration or
 //! fewer iterations.
+//!
+//! ## One preconditioner application per iteration (tried, dropped) and SIMD retraction (latest)
+//!
+//! Counts from `examples/count.rs` (the optimizer alone: no setup, start
+//! or diagnostics), best of 5 × 20 solves, alternating the binaries back
+//! to back on 2 shared cores at load 2–2.7.
+//!
+//! $P$ is fixed and linear, so the two-loop centre $P q = Pg - \sum_i
+//! \alpha_i P y_i$ needs no application of $P$ once $P y_i$ is stored with
+//! each pair. With $Pg$ applied once per iteration to the new gradient and
+//! $P y_i$ replaced by $PD_i = Pg_{i+1} - Pg_i$ ($D_i$ the ambient
+//! difference of the Riemannian gradients, $y_i = D_i + N_{i+1}\operatorname{grad}
+//! f(x_i)$), $\gamma = \langle s,y\rangle/\langle y, PD\rangle$, and $q$
+//! and $Pq$ updated in one fused pass, the run needs one right-hand side
+//! per iteration instead of two, but random seeds 1/2 take 278/286
+//! iterations (286/291 evaluations) instead of 203/242 at an unchanged
+//! ≈ 63 µs per iteration: $P$ of the normal components
+//! $N_{i+1}\operatorname{grad} f(x_i)$ is not negligible, and a single
+//! right-hand side saves little (the 20 Woodbury cores are read once for
+//! both). The exact form ($P$ on the new gradient and on $y$) reproduces
+//! 204/243 iterations with the same two right-hand sides, so nothing is
+//! gained; dropped. Scaling the penalty curvature of the rows outside the
+//! first $k$ in the preconditioner by 0/0.1/0.5/2 gave 2000 (budget)/236/184/231
+//! (seed 1) and 2000/294/271/382 (seed 2) iterations: no consistent gain.
+//!
+//! Kept: the trial point $X + tD$ of the retraction is one SIMD
+//! fused multiply-add pass with its finiteness check (it ran as an SSE2
+//! loop with a per-entry test), every finiteness check of a flat vector is
+//! one SIMD pass ($v - v$ is $0$ exactly for finite $v$, NaN otherwise),
+//! and the Cholesky QR and the symmetrization of the projection work on
+//! plain column-major slices (the same operations in the same order).
+//! Iterations, evaluations, objectives and ratios are unchanged (two
+//! right-hand sides of $P$ per iteration, as before):
+//!
+//! | optimizer only, best of 5 × 20 | random seed 1 (203 it, 207 ev) | seed 2 (242 it, 245 ev) |
+//! |---|---|---|
+//! | before | 12.31 ms, 60.7 µs/it | 14.70 ms, 60.8 µs/it |
+//! | SIMD retraction and finiteness checks | 11.84 ms, 58.3 µs/it | 14.18 ms, 58.6 µs/it |
+//!
+//! `examples/profile.rs` (full `couple`, best of 7, loaded): cat-reference ↔
+//! cat-01 869 it, 58.2 → 55.7 ms; cat ↔ lion 753 it, 58.2 → 55.0 ms, the
+//! same objectives and ratios to all printed digits. The 10 ms target is
+//! still not met: it needs ≈ 49 µs per iteration at 203 iterations.
 
 //! # Trust region against L-BFGS (why L-BFGS stays the default)
 //!
