@@ -114,6 +114,7 @@ mod params;
 mod pencil;
 mod residual;
 mod rng;
+mod rows;
 mod shift_invert;
 mod slicing;
 mod solve;

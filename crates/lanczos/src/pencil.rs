@@ -7,6 +7,8 @@ use faer::{MatMut, MatRef};
 
 use crate::error::EigenError;
 use crate::kernels::map_cols;
+use crate::rows::{Row, WIDTH, axpy, gather, scatter};
+use faer::traits::pulp::{Arch, Simd, WithSimd};
 
 /// The right-hand matrix $B$ of $A x = \lambda B x$ (a mass matrix).
 #[derive(Debug, Clone, Copy)]
@@ -203,6 +205,10 @@ fn spmm(
     diag_coef: f64,
     d: Option<&[f64]>,
 ) {
+    if x.ncols() >= 3 {
+        spmm_rows(out, m, x, diag_coef, d);
+        return;
+    }
     let n = m.ncols();
     map_cols(x, out, |xc, oc| {
         for (i, o) in oc.iter_mut().enumerate().take(n) {
@@ -218,4 +224,67 @@ fn spmm(
             *o = s;
         }
     });
+}
+
+/// [`spmm`] on right-hand sides interleaved by rows of eight
+/// ([`crate::rows`]): one SIMD row update per stored value instead of one
+/// strided access per column. Same sums in the same order per entry.
+fn spmm_rows(
+    out: MatMut<'_, f64>,
+    m: SparseColMatRef<'_, usize, f64>,
+    x: MatRef<'_, f64>,
+    diag_coef: f64,
+    d: Option<&[f64]>,
+) {
+    let mut out = out;
+    let n = m.ncols();
+    let mut xr: Vec<Row> = vec![[0.0; WIDTH]; n];
+    let mut yr: Vec<Row> = vec![[0.0; WIDTH]; n];
+    let mut c0 = 0;
+    while c0 < x.ncols() {
+        let w = WIDTH.min(x.ncols() - c0);
+        gather(x.subcols(c0, w), None, &mut xr);
+        Arch::new().dispatch(RowProduct {
+            m,
+            x: &xr,
+            y: &mut yr,
+            diag_coef,
+            d,
+        });
+        scatter(&yr, None, out.rb_mut().subcols_mut(c0, w));
+        c0 += w;
+    }
+}
+
+struct RowProduct<'a> {
+    m: SparseColMatRef<'a, usize, f64>,
+    x: &'a [Row],
+    y: &'a mut [Row],
+    diag_coef: f64,
+    d: Option<&'a [f64]>,
+}
+
+impl WithSimd for RowProduct<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Self::Output {
+        let RowProduct {
+            m,
+            x,
+            y,
+            diag_coef,
+            d,
+        } = self;
+        for (i, yi) in y.iter_mut().enumerate() {
+            let mut acc = [0.0; WIDTH];
+            for (&r, &v) in m.row_idx_of_col_raw(i).iter().zip(m.val_of_col(i)) {
+                axpy(simd, &mut acc, v, &x[r]);
+            }
+            if let Some(d) = d {
+                axpy(simd, &mut acc, diag_coef * d[i], &x[i]);
+            }
+            *yi = acc;
+        }
+    }
 }

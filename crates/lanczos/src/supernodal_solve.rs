@@ -19,14 +19,12 @@
 //! $z = D^{-1} y$, then backward $x_j = z_j - \sum_{i>j} l_{ij} x_i$ in
 //! decreasing $j$; deterministic.
 
+use faer::MatMut;
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::traits::pulp::{Arch, Simd, WithSimd};
-use faer::{MatMut, MatRef};
 
-/// Right-hand sides per row of the interleaved buffer.
-pub(crate) const WIDTH: usize = 8;
-
-type Row = [f64; WIDTH];
+pub(crate) use crate::rows::WIDTH;
+use crate::rows::{Row, axpy, gather, scale, scatter};
 
 /// `x` ← $P^\top (L D L^\top)^{-1} P$ `x` for the supernodal factor given
 /// by `symbolic` and `values` (faer's layout) of the matrix permuted by the
@@ -60,47 +58,6 @@ pub(crate) fn solve_in_place(
 }
 
 use faer::prelude::{Reborrow, ReborrowMut};
-
-fn gather(x: MatRef<'_, f64>, perm: Option<&[usize]>, buf: &mut [Row]) {
-    for j in 0..x.ncols() {
-        let col = x.col(j);
-        match perm {
-            Some(p) => {
-                for (row, &src) in buf.iter_mut().zip(p) {
-                    row[j] = col[src];
-                }
-            }
-            None => {
-                for (i, row) in buf.iter_mut().enumerate() {
-                    row[j] = col[i];
-                }
-            }
-        }
-    }
-    for row in buf.iter_mut() {
-        row[x.ncols()..].fill(0.0);
-    }
-}
-
-fn scatter(buf: &[Row], perm: Option<&[usize]>, x: MatMut<'_, f64>) {
-    let mut x = x;
-    for j in 0..x.ncols() {
-        let mut col = x.rb_mut().col_mut(j);
-        match perm {
-            Some(p) => {
-                for (row, &dst) in buf.iter().zip(p) {
-                    col[dst] = row[j];
-                }
-            }
-            None => {
-                for (i, row) in buf.iter().enumerate() {
-                    col[i] = row[j];
-                }
-            }
-        }
-    }
-}
-
 struct Sweep<'a> {
     symbolic: &'a SymbolicSupernodalCholesky<usize>,
     values: &'a [f64],
@@ -162,32 +119,5 @@ impl WithSimd for Sweep<'_> {
                 rows[start + j] = acc;
             }
         }
-    }
-}
-
-/// `y` ← `y` + a `x` on one row.
-#[inline(always)]
-fn axpy<S: Simd>(simd: S, y: &mut Row, a: f64, x: &Row) {
-    let (yv, yt) = S::as_mut_simd_f64s(y);
-    let (xv, xt) = S::as_simd_f64s(x);
-    let av = simd.splat_f64s(a);
-    for (y, x) in yv.iter_mut().zip(xv) {
-        *y = simd.mul_add_f64s(av, *x, *y);
-    }
-    for (y, x) in yt.iter_mut().zip(xt) {
-        *y = a.mul_add(*x, *y);
-    }
-}
-
-/// `y` ← a `y` on one row.
-#[inline(always)]
-fn scale<S: Simd>(simd: S, y: &mut Row, a: f64) {
-    let (yv, yt) = S::as_mut_simd_f64s(y);
-    let av = simd.splat_f64s(a);
-    for y in yv.iter_mut() {
-        *y = simd.mul_f64s(av, *y);
-    }
-    for y in yt.iter_mut() {
-        *y *= a;
     }
 }

@@ -83,6 +83,7 @@
 mod orthogonalize;
 mod restart;
 
+use faer::prelude::{Reborrow, ReborrowMut};
 use faer::{Mat, MatRef, Par};
 
 use std::time::Instant;
@@ -235,6 +236,11 @@ pub(crate) fn run<O: Operator>(
     let m_lim = m_max;
     let mut ritz_left: Vec<f64>;
     let mut w = Mat::<f64>::zeros(n, b);
+    let (mut res_x, mut res_kx, mut res_bx) = (
+        Mat::<f64>::zeros(n, b),
+        Mat::<f64>::zeros(n, b),
+        Mat::<f64>::zeros(n, b),
+    );
     loop {
         // Expansion.
         let m0 = m;
@@ -332,19 +338,24 @@ pub(crate) fn run<O: Operator>(
             }
         }
         let mut eta = vec![f64::INFINITY; p];
-        if !cand.is_empty() {
-            let mut x = Mat::<f64>::zeros(n, cand.len());
-            for (j, &i) in cand.iter().enumerate() {
-                x.as_mut().col_mut(j).copy_from(v.as_ref().col(nl + i));
+        // True residuals of the candidates, a block of `b` at a time in
+        // the preallocated `x`, `kx`, `bx` (no n × candidates allocations).
+        let mut r = vec![0.0; n];
+        for group in cand.chunks(b) {
+            let g = group.len();
+            for (j, &i) in group.iter().enumerate() {
+                res_x.as_mut().col_mut(j).copy_from(v.as_ref().col(nl + i));
             }
-            let mut kx = Mat::<f64>::zeros(n, cand.len());
-            let mut bx = Mat::<f64>::zeros(n, cand.len());
-            op.apply_shifted(kx.as_mut(), x.as_ref());
-            op.apply_b(bx.as_mut(), x.as_ref());
-            let mut r = vec![0.0; n];
-            for (j, &i) in cand.iter().enumerate() {
+            let (xs, mut ks, mut bs) = (
+                res_x.as_ref().subcols(0, g),
+                res_kx.as_mut().subcols_mut(0, g),
+                res_bx.as_mut().subcols_mut(0, g),
+            );
+            op.apply_shifted(ks.rb_mut(), xs);
+            op.apply_b(bs.rb_mut(), xs);
+            for (j, &i) in group.iter().enumerate() {
                 let mu = 1.0 / theta[i];
-                let (kc, bc, xc) = (col(kx.as_ref(), j), col(bx.as_ref(), j), col(x.as_ref(), j));
+                let (kc, bc, xc) = (col(ks.rb(), j), col(bs.rb(), j), col(xs, j));
                 for ((r, k), bv) in r.iter_mut().zip(kc.iter()).zip(bc.iter()) {
                     *r = k - mu * bv;
                 }
