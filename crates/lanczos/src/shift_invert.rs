@@ -381,10 +381,13 @@ impl Factorization {
     ///
     /// The interleaved supernodal solve of `supernodal_solve` (right-hand
     /// sides in groups of eight, one cache line per row of the factor's
-    /// update): on the icospheres 1.3–1.5× faster than faer's
-    /// column-major solve for 8 right-hand sides (10,242 vertices: 1.5–1.6
-    /// against 2.3–2.4 ms; 40,962: 12–17 against 16–22 ms, alternated in
-    /// one process, 2 noisy vCPUs). A hand-written row-major variant with
+    /// update, each row below a supernode updated once per group of up to
+    /// eight of its columns): on the icospheres 1.4–2× faster than faer's
+    /// column-major solve for 8 right-hand sides (10,242 vertices:
+    /// 1.12–1.38 against 2.15–2.43 ms; 40,962: 11.9–16.5 against
+    /// 16.2–26 ms; alternated in one process by `examples/solve_rhs.rs`,
+    /// 2 noisy vCPUs). AVX-512 instead of AVX2 rows (pulp's `x86-v4`) was
+    /// no faster: the kernel waits on scattered rows, not on arithmetic. A hand-written row-major variant with
     /// four columns of $L$ per sweep was measured before and not kept
     /// (19 against 23 ms at 40,962 vertices); this one differs by applying
     /// each stored value to a whole 8-wide row, without per-supernode

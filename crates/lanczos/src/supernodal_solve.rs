@@ -24,6 +24,9 @@ use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
 pub(crate) use crate::rows::WIDTH;
+
+/// Columns of a supernode applied together to each row below it.
+const GROUP: usize = 8;
 use crate::rows::{Row, axpy, gather, scale, scatter};
 
 /// `x` ← $P^\top (L D L^\top)^{-1} P$ `x` for the supernodal factor given
@@ -83,36 +86,77 @@ impl WithSimd for Sweep<'_> {
         // Supernode `s`: columns `begin[s]..end[s]` (c of them), stored as a
         // column-major (c + p) × c block at `val_ptr[s]`, the p rows below
         // the diagonal block listed in `row_idx[pat_ptr[s]..pat_ptr[s+1]]`.
-        // Forward, with D⁻¹ as each column completes.
+        // Forward: the dense unit-lower triangle of the supernode, then the
+        // rows below it (each loaded and stored once per group of up to
+        // four columns), then D⁻¹ on the supernode's rows.
         for s in 0..ns {
             let (start, c) = (begin[s], end[s] - begin[s]);
             let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
             let h = c + pattern.len();
             let block = &values[val_ptr[s]..val_ptr[s] + h * c];
             for j in 0..c {
-                let col = &block[j * h..(j + 1) * h];
+                let col = &block[j * h..j * h + c];
                 let xj = rows[start + j];
                 for i in j + 1..c {
                     axpy(simd, &mut rows[start + i], -col[i], &xj);
                 }
-                for (&l, &r) in col[c..].iter().zip(pattern) {
-                    axpy(simd, &mut rows[r], -l, &xj);
+            }
+            let mut j0 = 0;
+            while j0 < c {
+                let g = (c - j0).min(GROUP);
+                let ys: [Row; GROUP] = std::array::from_fn(|t| {
+                    if t < g {
+                        rows[start + j0 + t]
+                    } else {
+                        [0.0; WIDTH]
+                    }
+                });
+                let cols: [&[f64]; GROUP] = std::array::from_fn(|t| {
+                    let jj = j0 + t.min(g - 1);
+                    &block[jj * h + c..(jj + 1) * h]
+                });
+                for (q, &r) in pattern.iter().enumerate() {
+                    let mut acc = rows[r];
+                    for t in 0..g {
+                        axpy(simd, &mut acc, -cols[t][q], &ys[t]);
+                    }
+                    rows[r] = acc;
                 }
-                scale(simd, &mut rows[start + j], col[j].recip());
+                j0 += g;
+            }
+            for j in 0..c {
+                scale(simd, &mut rows[start + j], block[j * h + j].recip());
             }
         }
-        // Backward with Lᵀ.
+        // Backward with Lᵀ: the rows below the supernode (final) into up to
+        // four accumulators at a time, then the transposed triangle.
         for s in (0..ns).rev() {
             let (start, c) = (begin[s], end[s] - begin[s]);
             let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
             let h = c + pattern.len();
             let block = &values[val_ptr[s]..val_ptr[s] + h * c];
-            for j in (0..c).rev() {
-                let col = &block[j * h..(j + 1) * h];
-                let mut acc = rows[start + j];
-                for (&l, &r) in col[c..].iter().zip(pattern) {
-                    axpy(simd, &mut acc, -l, &rows[r]);
+            let mut j0 = 0;
+            while j0 < c {
+                let g = (c - j0).min(GROUP);
+                let cols: [&[f64]; GROUP] = std::array::from_fn(|t| {
+                    let jj = j0 + t.min(g - 1);
+                    &block[jj * h + c..(jj + 1) * h]
+                });
+                let mut accs = [[0.0; WIDTH]; GROUP];
+                for (q, &r) in pattern.iter().enumerate() {
+                    let xr = &rows[r];
+                    for t in 0..g {
+                        axpy(simd, &mut accs[t], -cols[t][q], xr);
+                    }
                 }
+                for t in 0..g {
+                    axpy(simd, &mut rows[start + j0 + t], 1.0, &accs[t]);
+                }
+                j0 += g;
+            }
+            for j in (0..c).rev() {
+                let col = &block[j * h..j * h + c];
+                let mut acc = rows[start + j];
                 for i in j + 1..c {
                     axpy(simd, &mut acc, -col[i], &rows[start + i]);
                 }
