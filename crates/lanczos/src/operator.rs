@@ -3,7 +3,7 @@
 //! $(A - \sigma B)$ itself for true residuals. The iteration knows nothing
 //! else about the problem (no meshes, no sparse formats).
 
-use faer::prelude::{Reborrow, ReborrowMut};
+use faer::prelude::Reborrow;
 use faer::{Mat, MatMut, MatRef};
 
 use crate::pencil::{MassMatrix, Pencil};
@@ -68,14 +68,8 @@ impl Operator for PencilOperator<'_, '_> {
     fn apply(&self, x: MatMut<'_, f64>) {
         let mut x = x;
         if let MassMatrix::Diagonal(d) = self.pencil.b() {
-            // B x in place: no n × b temporary and copy.
-            for j in 0..x.ncols() {
-                let mut c = x.rb_mut().col_mut(j);
-                for (i, di) in d.iter().enumerate() {
-                    c[i] *= di;
-                }
-            }
-            self.factorization.solve_in_place(x);
+            // B fused into the solve's gather: no n × b temporary.
+            self.factorization.solve_scaled_in_place(x, Some(d));
             return;
         }
         let mut bx = Mat::<f64>::zeros(x.nrows(), x.ncols());

@@ -243,7 +243,7 @@ fn spmm_rows(
     let mut c0 = 0;
     while c0 < x.ncols() {
         let w = WIDTH.min(x.ncols() - c0);
-        gather(x.subcols(c0, w), None, &mut xr);
+        gather(x.subcols(c0, w), None, None, &mut xr);
         Arch::new().dispatch(RowProduct {
             m,
             x: &xr,

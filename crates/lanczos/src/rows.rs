@@ -15,18 +15,34 @@ pub(crate) const WIDTH: usize = 8;
 /// One row of the interleaved buffer.
 pub(crate) type Row = [f64; WIDTH];
 
-/// Row `i` of `buf` ← row `perm[i]` (or `i`) of `x` (at most [`WIDTH`]
-/// columns; the rest of each row zeroed).
-pub(crate) fn gather(x: MatRef<'_, f64>, perm: Option<&[usize]>, buf: &mut [Row]) {
+/// Row `i` of `buf` ← row `perm[i]` (or `i`) of `x`, times
+/// `scale[perm[i]]` when given (at most [`WIDTH`] columns; the rest of
+/// each row zeroed).
+pub(crate) fn gather(
+    x: MatRef<'_, f64>,
+    perm: Option<&[usize]>,
+    scale: Option<&[f64]>,
+    buf: &mut [Row],
+) {
     for j in 0..x.ncols() {
         let col = x.col(j);
-        match perm {
-            Some(p) => {
+        match (perm, scale) {
+            (Some(p), Some(d)) => {
+                for (row, &src) in buf.iter_mut().zip(p) {
+                    row[j] = d[src] * col[src];
+                }
+            }
+            (Some(p), None) => {
                 for (row, &src) in buf.iter_mut().zip(p) {
                     row[j] = col[src];
                 }
             }
-            None => {
+            (None, Some(d)) => {
+                for (i, row) in buf.iter_mut().enumerate() {
+                    row[j] = d[i] * col[i];
+                }
+            }
+            (None, None) => {
                 for (i, row) in buf.iter_mut().enumerate() {
                     row[j] = col[i];
                 }

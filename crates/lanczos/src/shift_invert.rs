@@ -12,6 +12,7 @@ use std::time::Instant;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::{LdltError, LdltRegularization};
 use faer::perm::PermRef;
+use faer::prelude::ReborrowMut;
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::linalg::cholesky::{
     CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
@@ -396,10 +397,22 @@ impl Factorization {
     /// # Panics
     /// If `rhs.nrows()` is not $n$.
     pub fn solve_in_place(&self, rhs: MatMut<'_, f64>) {
-        assert_eq!(
-            rhs.nrows(),
-            self.symbolic.nrows(),
-            "solve_in_place: wrong number of rows"
+        self.solve_scaled_in_place(rhs, None);
+    }
+
+    /// `rhs` ← $(A - \sigma B)^{-1} S$ `rhs` with $S = \operatorname{diag}$(`scale`)
+    /// (or $I$): the shift-invert operator $T = (A - \sigma B)^{-1} B$
+    /// of a diagonal $B$ in one pass, the scaling fused into the gather of
+    /// the interleaved solve.
+    ///
+    /// # Panics
+    /// If `rhs.nrows()` or `scale.len()` is not $n$.
+    pub fn solve_scaled_in_place(&self, rhs: MatMut<'_, f64>, scale: Option<&[f64]>) {
+        let n = self.symbolic.nrows();
+        assert_eq!(rhs.nrows(), n, "solve_in_place: wrong number of rows");
+        assert!(
+            scale.is_none_or(|s| s.len() == n),
+            "solve_scaled_in_place: wrong scale length"
         );
         match self.symbolic.raw() {
             // One or two columns: faer's solve is as fast (measured 0.94
@@ -413,9 +426,20 @@ impl Factorization {
                     Ok(b) => b,
                     Err(_) => &mut fresh,
                 };
-                crate::supernodal_solve::solve_in_place(sym, &self.l_values, perm, rhs, buf);
+                crate::supernodal_solve::solve_in_place(sym, &self.l_values, perm, scale, rhs, buf);
             }
-            _ => self.solve_in_place_reference(rhs),
+            _ => {
+                let mut rhs = rhs;
+                if let Some(d) = scale {
+                    for j in 0..rhs.ncols() {
+                        let mut c = rhs.rb_mut().col_mut(j);
+                        for (i, di) in d.iter().enumerate() {
+                            c[i] *= di;
+                        }
+                    }
+                }
+                self.solve_in_place_reference(rhs);
+            }
         }
     }
 

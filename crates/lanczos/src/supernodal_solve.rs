@@ -29,7 +29,8 @@ pub(crate) use crate::rows::WIDTH;
 const GROUP: usize = 8;
 use crate::rows::{Row, axpy, gather, scale, scatter};
 
-/// `x` ← $P^\top (L D L^\top)^{-1} P$ `x` for the supernodal factor given
+/// `x` ← $P^\top (L D L^\top)^{-1} P S$ `x` ($S = \operatorname{diag}$(`scale`),
+/// or $I$) for the supernodal factor given
 /// by `symbolic` and `values` (faer's layout) of the matrix permuted by the
 /// fill-reducing ordering, `perm` its forward array (row `i` of the
 /// permuted system is row `perm[i]` of `x`; `None`: identity), in groups
@@ -39,6 +40,7 @@ pub(crate) fn solve_in_place(
     symbolic: &SymbolicSupernodalCholesky<usize>,
     values: &[f64],
     perm: Option<&[usize]>,
+    scale: Option<&[f64]>,
     x: MatMut<'_, f64>,
     buf: &mut Vec<Row>,
 ) {
@@ -49,7 +51,7 @@ pub(crate) fn solve_in_place(
     let mut c0 = 0;
     while c0 < x.ncols() {
         let w = WIDTH.min(x.ncols() - c0);
-        gather(x.rb().subcols(c0, w), perm, buf);
+        gather(x.rb().subcols(c0, w), perm, scale, buf);
         Arch::new().dispatch(Sweep {
             symbolic,
             values,

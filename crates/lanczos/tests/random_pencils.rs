@@ -91,6 +91,12 @@ proptest! {
         f.solve_in_place_reference(y.as_mut());
         let scale = y.norm_max();
         prop_assert!((&x - &y).norm_max() <= 1e-10 * scale, "solves differ");
+        // With the mass scaling fused: K⁻¹ B rhs.
+        let mut z = rhs.clone();
+        f.solve_scaled_in_place(z.as_mut(), Some(&b));
+        let mut bz = faer::Mat::<f64>::from_fn(n, width, |i, j| b[i] * rhs[(i, j)]);
+        f.solve_in_place_reference(bz.as_mut());
+        prop_assert!((&z - &bz).norm_max() <= 1e-10 * bz.norm_max(), "scaled solves differ");
         let mut kx = faer::Mat::<f64>::zeros(n, width);
         p.apply_shifted(kx.as_mut(), x.as_ref(), sigma);
         let res = (&kx - &rhs).norm_max() / rhs.norm_max();

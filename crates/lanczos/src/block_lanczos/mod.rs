@@ -235,7 +235,6 @@ pub(crate) fn run<O: Operator>(
     let mut h = Mat::<f64>::zeros(m_max + b, m_max);
     let m_lim = m_max;
     let mut ritz_left: Vec<f64>;
-    let mut w = Mat::<f64>::zeros(n, b);
     let (mut res_x, mut res_kx, mut res_bx) = (
         Mat::<f64>::zeros(n, b),
         Mat::<f64>::zeros(n, b),
@@ -247,8 +246,11 @@ pub(crate) fn run<O: Operator>(
         while m + b <= m_lim {
             let fstart = nl + m;
             let t = Instant::now();
-            w.copy_from(v.as_ref().subcols(fstart, b));
-            op.apply(w.as_mut());
+            // The new block is formed in place, in the columns after F.
+            let (basis, mut next) = v.as_mut().split_at_col_mut(fstart + b);
+            let mut w = next.rb_mut().subcols_mut(0, b);
+            w.copy_from(basis.rb().subcols(fstart, b));
+            op.apply(w.rb_mut());
             stats.profile.operator_seconds += t.elapsed().as_secs_f64();
             let t = Instant::now();
             stats.iterations += 1;
@@ -259,10 +261,10 @@ pub(crate) fn run<O: Operator>(
             let local_from = if m == m0 { nl } else { fstart - b };
             let (c, r) = orthonormalize(
                 op,
-                v.as_ref().subcols(0, fstart + b),
+                basis.rb(),
                 nl,
                 Some(local_from..fstart + b),
-                w.as_mut(),
+                w.rb_mut(),
                 &mut scratch,
                 &mut rng,
                 par,
@@ -281,7 +283,6 @@ pub(crate) fn run<O: Operator>(
                     h[(m + i, m - b + j)] = r[(i, j)];
                 }
             }
-            v.as_mut().subcols_mut(nl + m, b).copy_from(&w);
             stats.profile.orthogonalize_seconds += t.elapsed().as_secs_f64();
         }
 

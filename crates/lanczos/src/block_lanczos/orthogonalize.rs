@@ -170,12 +170,11 @@ pub(crate) fn project_out<O: Operator>(
 fn svqb(
     w: MatMut<'_, f64>,
     bw: MatRef<'_, f64>,
-    out: MatMut<'_, f64>,
+    chunk: MatMut<'_, f64>,
     scale: f64,
     rng: &mut SplitMix64,
     par: Par,
 ) -> (Mat<f64>, usize, f64) {
-    let mut out = out;
     let mut w = w;
     let b = w.ncols();
     let mut g = Mat::<f64>::zeros(b, b);
@@ -205,12 +204,12 @@ fn svqb(
             r[(col, i)] = u[(i, j)] * s;
         }
     }
-    matmul(out.rb_mut(), Accum::Replace, w.rb(), m.as_ref(), 1.0, par);
+    // w ← w M in place, by row chunks of `chunk`'s size.
+    super::restart::multiply_in_place_with(w.rb_mut(), m.as_ref(), chunk, par);
     let deficient = b - kept.len();
     if deficient > 0 {
-        randomize(out.rb_mut(), kept.len(), b, rng);
+        randomize(w.rb_mut(), kept.len(), b, rng);
     }
-    w.copy_from(out.rb());
     let smallest = kept.first().map_or(0.0, |&j| eig.S()[j].sqrt());
     (r, deficient, smallest)
 }
@@ -225,19 +224,23 @@ pub(crate) fn randomize(w: MatMut<'_, f64>, from: usize, to: usize, rng: &mut Sp
     }
 }
 
-/// Preallocated $n \times b$ blocks for [`orthonormalize`], reused by
-/// every block step of a run.
+/// Rows of the in-place $W M$ product's scratch in SVQB (8 KiB for
+/// $b = 8$: it stays in the L1 cache).
+const SVQB_CHUNK: usize = 128;
+
+/// Preallocated blocks for [`orthonormalize`], reused by every block step
+/// of a run: $B W$ ($n \times b$) and the chunk of the in-place product.
 #[derive(Debug)]
 pub(crate) struct Scratch {
     bw: Mat<f64>,
-    out: Mat<f64>,
+    chunk: Mat<f64>,
 }
 
 impl Scratch {
     pub(crate) fn new(n: usize, b: usize) -> Self {
         Scratch {
             bw: Mat::zeros(n, b),
-            out: Mat::zeros(n, b),
+            chunk: Mat::zeros(SVQB_CHUNK.min(n).max(1), b),
         }
     }
 }
@@ -258,13 +261,13 @@ pub(crate) fn orthonormalize<O: Operator>(
 ) -> (Mat<f64>, Mat<f64>) {
     let mut w = w;
     let b = w.ncols();
-    let Scratch { bw, out } = scratch;
+    let Scratch { bw, chunk } = scratch;
     let mut bw = bw.as_mut().subcols_mut(0, b);
-    let mut out = out.as_mut().subcols_mut(0, b);
+    let mut chunk = chunk.as_mut().subcols_mut(0, b);
     op.apply_b(bw.rb_mut(), w.rb());
     let scale = b_norms(w.rb(), bw.rb()).into_iter().fold(0.0, f64::max);
     let mut c = project_out(op, v, locked, local, w.rb_mut(), bw.rb_mut(), par);
-    let (r1, deficient, smallest) = svqb(w.rb_mut(), bw.rb(), out.rb_mut(), scale, rng, par);
+    let (r1, deficient, smallest) = svqb(w.rb_mut(), bw.rb(), chunk.rb_mut(), scale, rng, par);
     op.apply_b(bw.rb_mut(), w.rb());
     // Second round: re-project when random columns came in or a column was
     // scaled up strongly (its orthogonality to `v` is then only
@@ -274,7 +277,7 @@ pub(crate) fn orthonormalize<O: Operator>(
         // w_old = v C + w₁ R₁, w₁ = v C₂ + w₂  ⇒  C += C₂ R₁.
         matmul(c.as_mut(), Accum::Add, c2.as_ref(), r1.as_ref(), 1.0, par);
     }
-    let (r2, _, _) = svqb(w.rb_mut(), bw.rb(), out.rb_mut(), 1.0, rng, par);
+    let (r2, _, _) = svqb(w.rb_mut(), bw.rb(), chunk.rb_mut(), 1.0, rng, par);
     let mut r = Mat::<f64>::zeros(b, b);
     matmul(
         r.as_mut(),

@@ -30,13 +30,26 @@ pub(crate) fn ritz(h: MatRef<'_, f64>) -> Option<(Vec<f64>, Mat<f64>)> {
 /// `v[:, 0..p]` ← `v` · `y` for `v` of `m` columns and `y` of shape `m × p`,
 /// `p ≤ m`, in place, by row chunks (each chunk a BLAS-3 product).
 pub(crate) fn multiply_in_place(v: MatMut<'_, f64>, y: MatRef<'_, f64>, par: Par) {
+    let mut tmp = Mat::<f64>::zeros(ROW_CHUNK.min(v.nrows()).max(1), y.ncols());
+    multiply_in_place_with(v, y, tmp.as_mut(), par);
+}
+
+/// [`multiply_in_place`] with caller-provided scratch: chunks of
+/// `tmp.nrows()` rows, `tmp` having at least `y.ncols()` columns.
+pub(crate) fn multiply_in_place_with(
+    v: MatMut<'_, f64>,
+    y: MatRef<'_, f64>,
+    tmp: MatMut<'_, f64>,
+    par: Par,
+) {
     let mut v = v;
     let (n, p) = (v.nrows(), y.ncols());
-    let mut tmp = Mat::<f64>::zeros(ROW_CHUNK.min(n), p);
+    let chunk = tmp.nrows().max(1);
+    let mut tmp = tmp.subcols_mut(0, p);
     let mut r0 = 0;
     while r0 < n {
-        let rows = ROW_CHUNK.min(n - r0);
-        let mut t = tmp.as_mut().subrows_mut(0, rows);
+        let rows = chunk.min(n - r0);
+        let mut t = tmp.rb_mut().subrows_mut(0, rows);
         matmul(
             t.rb_mut(),
             Accum::Replace,
