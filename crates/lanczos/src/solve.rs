@@ -356,7 +356,13 @@ fn finish(
     info.solve_seconds = t_solve.elapsed().as_secs_f64() - 0.0;
     Eigen {
         values: sel.iter().map(|&i| lambda[i]).collect(),
-        vectors: Mat::<f64>::from_fn(n, sel.len(), |i, j| locked.vectors[(i, sel[j])]),
+        vectors: {
+            let mut out = Mat::<f64>::zeros(n, sel.len());
+            for (j, &i) in sel.iter().enumerate() {
+                out.col_mut(j).copy_from(locked.vectors.col(i));
+            }
+            out
+        },
         info,
     }
 }

@@ -417,7 +417,18 @@ pub(crate) fn run<O: Operator>(
             mods.sort_by(|a, c| c.total_cmp(a));
             let kth = mods[cfg.nev - 1];
             if kth > reach {
-                return Ok(outcome(&v, nl, &theta_l, &res_l, ritz_left, stats));
+                // The basis becomes the locked vectors (no copy).
+                let mut v = v;
+                v.truncate(n, nl);
+                return Ok(Outcome {
+                    locked: Locked {
+                        theta: theta_l,
+                        vectors: v,
+                        residuals: res_l,
+                    },
+                    ritz: ritz_left,
+                    stats,
+                });
             }
         }
         if stats.restarts >= cfg.max_restarts || m + b > m_lim {
