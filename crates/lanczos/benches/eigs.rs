@@ -4,23 +4,24 @@
 //! SuperLU, OpenBLAS 1 thread, same W.mtx/D.mtx) for k = 50, ≤ 0.2× for
 //! k = 200, in the same session on this 2-core machine.
 //!
-//! Measured (`examples/sweep.rs`, release, 3 rounds alternating with
-//! `/work/notes/scipy_eigsh.py`, machine shared with other builds, load
-//! 2.6–4.1):
+//! Measured by `cargo xtask bench --scipy` (each round: cqhb's best of
+//! three in a child process, then scipy's best of three on the same
+//! Matrix Market files and shift; 2 vCPUs, nothing else running; session 3):
 //!
-//! | case | cqhb | scipy, same rounds | ratio |
+//! | case | cqhb | scipy, same rounds | ratio per round |
 //! |---|---|---|---|
-//! | 10,242 V, k = 50 | 0.29–0.42 s | 0.99–1.58 s | 0.23–0.37 |
-//! | 40,962 V, k = 50 | 1.62–1.96 s | 5.3–7.5 s | 0.22–0.35 |
-//! | 40,962 V, k = 200 | 6.8–8.2 s | 37.0–37.7 s | 0.18–0.22 |
+//! | 10,242 V, k = 50 | 0.166–0.205 s | 0.568–0.602 s | 0.29 / 0.36 / 0.28 |
+//! | 40,962 V, k = 50 | 1.01–1.05 s | 4.77–5.43 s | 0.21 / 0.22 / 0.19 |
+//! | 40,962 V, k = 200 | 5.13 s | 27.7 s (one run) | 0.19 |
 //!
-//! Against the quieter-machine scipy references of FAER-NOTES (0.93 s,
-//! 6.4 s, 23.4 s) the ratios are 0.31–0.45, 0.25–0.31 and 0.29–0.35.
-//! Where the time goes (`Info::profile`, 40,962 V): k = 50 — operator
-//! (264 solves in 33 blocks of 8) 0.74–0.90 s, orthogonalization
-//! 0.43–0.54 s, restarts 0.07–0.13 s, residuals 0.09–0.14 s,
-//! factorizations 0.19–0.25 s; k = 200 — operator 1.8–2.2 s,
-//! orthogonalization 3.1–3.8 s, restarts 0.9–1.1 s, residuals 0.5 s.
+//! Before this session's interleaved supernodal solve (`supernodal_solve`)
+//! the same cases took 0.22–0.31 s, 1.30–1.37 s and 5.1–5.9 s. Where the
+//! time goes now (`Info::profile`, 10,242 V, k = 50, 0.17–0.19 s): block
+//! solves (264 in 33 blocks of 8) 0.052–0.06 s, orthogonalization
+//! 0.061–0.067 s, restarts 0.021 s, residuals 0.010 s, factorizations
+//! 0.024 s (AMD 5 ms, two numeric $LDL^\top$ of 9 ms: the shift and the
+//! inertia check). The machine's speed drifts by up to 1.7× within an
+//! hour, so only ratios from one round compare.
 #![allow(clippy::unwrap_used)]
 
 use std::time::Duration;
