@@ -5,7 +5,7 @@
 //! access then touches one cache line instead of one per column, and each
 //! stored value costs one SIMD fused multiply-add of a row.
 
-use faer::prelude::ReborrowMut;
+use faer::prelude::{Reborrow, ReborrowMut};
 use faer::traits::pulp::Simd;
 use faer::{MatMut, MatRef};
 
@@ -24,52 +24,54 @@ pub(crate) fn gather(
     scale: Option<&[f64]>,
     buf: &mut [Row],
 ) {
-    for j in 0..x.ncols() {
-        let col = x.col(j);
-        match (perm, scale) {
-            (Some(p), Some(d)) => {
-                for (row, &src) in buf.iter_mut().zip(p) {
-                    row[j] = d[src] * col[src];
-                }
-            }
-            (Some(p), None) => {
-                for (row, &src) in buf.iter_mut().zip(p) {
-                    row[j] = col[src];
-                }
-            }
-            (None, Some(d)) => {
-                for (i, row) in buf.iter_mut().enumerate() {
-                    row[j] = d[i] * col[i];
-                }
-            }
-            (None, None) => {
-                for (i, row) in buf.iter_mut().enumerate() {
-                    row[j] = col[i];
-                }
+    let w = x.ncols();
+    let cols: Option<Vec<&[f64]>> = (0..w)
+        .map(|j| x.col(j).try_as_col_major().map(|c| c.as_slice()))
+        .collect();
+    let Some(cols) = cols else {
+        // Strided columns (not produced by this crate): element by element.
+        for (i, row) in buf.iter_mut().enumerate() {
+            let src = perm.map_or(i, |p| p[i]);
+            let s = scale.map_or(1.0, |d| d[src]);
+            for (j, r) in row.iter_mut().enumerate() {
+                *r = if j < w { s * x[(src, j)] } else { 0.0 };
             }
         }
-    }
-    for row in buf.iter_mut() {
-        row[x.ncols()..].fill(0.0);
+        return;
+    };
+    // Row by row: each row of `buf` (one cache line) written once.
+    for (i, row) in buf.iter_mut().enumerate() {
+        let src = perm.map_or(i, |p| p[i]);
+        let s = scale.map_or(1.0, |d| d[src]);
+        for (r, c) in row.iter_mut().zip(&cols) {
+            *r = s * c[src];
+        }
+        row[w..].fill(0.0);
     }
 }
 
 /// Row `perm[i]` (or `i`) of `x` ← row `i` of `buf`.
 pub(crate) fn scatter(buf: &[Row], perm: Option<&[usize]>, x: MatMut<'_, f64>) {
     let mut x = x;
-    for j in 0..x.ncols() {
-        let mut col = x.rb_mut().col_mut(j);
-        match perm {
-            Some(p) => {
-                for (row, &dst) in buf.iter().zip(p) {
-                    col[dst] = row[j];
-                }
+    let w = x.ncols();
+    if (0..w).any(|j| x.rb().col(j).try_as_col_major().is_none()) {
+        for (i, row) in buf.iter().enumerate() {
+            let dst = perm.map_or(i, |p| p[i]);
+            for j in 0..w {
+                x[(dst, j)] = row[j];
             }
-            None => {
-                for (i, row) in buf.iter().enumerate() {
-                    col[i] = row[j];
-                }
-            }
+        }
+        return;
+    }
+    let mut cols: Vec<&mut [f64]> = x
+        .rb_mut()
+        .col_iter_mut()
+        .filter_map(|c| c.try_as_col_major_mut().map(|c| c.as_slice_mut()))
+        .collect();
+    for (i, row) in buf.iter().enumerate() {
+        let dst = perm.map_or(i, |p| p[i]);
+        for (c, r) in cols.iter_mut().zip(row) {
+            c[dst] = *r;
         }
     }
 }
