@@ -25,6 +25,19 @@ pub struct Inertia {
     pub positive: usize,
 }
 
+impl Inertia {
+    /// Counts one pivot $d$ of an $LDL^\top$ factorization.
+    pub(crate) fn add_pivot(&mut self, d: f64) {
+        if d > 0.0 {
+            self.positive += 1;
+        } else if d < 0.0 {
+            self.negative += 1;
+        } else {
+            self.zero += 1;
+        }
+    }
+}
+
 /// The number of eigenvalues of $A x = \lambda B x$ strictly below `sigma`,
 /// from one sparse $LDL^\top$ factorization (symbolic and numeric) of
 /// $A - \sigma B$.

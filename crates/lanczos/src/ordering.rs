@@ -913,15 +913,9 @@ mod tests {
     use super::*;
 
     fn is_permutation(p: &[usize], n: usize) -> bool {
-        let mut seen = vec![false; n];
-        p.len() == n
-            && p.iter().all(|&v| {
-                let ok = v < n && !seen[v];
-                if ok {
-                    seen[v] = true;
-                }
-                ok
-            })
+        let mut sorted = p.to_vec();
+        sorted.sort_unstable();
+        sorted.iter().copied().eq(0..n)
     }
 
     /// A `w × h` grid graph, both triangles with diagonal.

@@ -496,14 +496,7 @@ fn factor_numeric(
                 let node = f.supernode(i);
                 let v = node.val();
                 for j in 0..v.ncols() {
-                    let d = v[(j, j)];
-                    if d > 0.0 {
-                        inertia.positive += 1;
-                    } else if d < 0.0 {
-                        inertia.negative += 1;
-                    } else {
-                        inertia.zero += 1;
-                    }
+                    inertia.add_pivot(v[(j, j)]);
                 }
             }
         }
@@ -513,15 +506,8 @@ fn factor_numeric(
             // diagonal pattern: every unknown isolated). Each column of its
             // unit-lower L stores D's entry first.
             let col_ptr = s.factor().col_ptr();
-            for j in 0..n {
-                let d = l[col_ptr[j]];
-                if d > 0.0 {
-                    inertia.positive += 1;
-                } else if d < 0.0 {
-                    inertia.negative += 1;
-                } else {
-                    inertia.zero += 1;
-                }
+            for &p in &col_ptr[..n] {
+                inertia.add_pivot(l[p]);
             }
         }
     }

@@ -14,15 +14,9 @@ use faer::{Mat, Par};
 use proptest::prelude::*;
 
 fn is_permutation(p: &[usize], n: usize) -> bool {
-    let mut seen = vec![false; n];
-    p.len() == n
-        && p.iter().all(|&v| {
-            let ok = v < n && !seen[v];
-            if ok {
-                seen[v] = true;
-            }
-            ok
-        })
+    let mut sorted = p.to_vec();
+    sorted.sort_unstable();
+    sorted.iter().copied().eq(0..n)
 }
 
 /// Compressed columns of an edge list (one triangle only, duplicates and
