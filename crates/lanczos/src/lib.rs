@@ -14,7 +14,10 @@
 //!   nested dissection, [`Ordering::NestedDissection`], is available and
 //!   measured there); the
 //!   symbolic part is reusable across shifts and meshes of one connectivity
-//!   ([`Factorization::refactor`]).
+//!   ([`Factorization::refactor`]). The block solves run over faer's
+//!   supernodal factor with the right-hand sides interleaved by rows of
+//!   eight ([`Factorization::solve_in_place`]: 1.4–2× faster than faer's
+//!   column-major solve on mesh factors).
 //! - **Block Krylov–Schur** (block Lanczos with thick restart), full
 //!   $B$-reorthogonalization by BLAS-3 classical Gram–Schmidt (repeated
 //!   until a pass removes little) and SVQB with rank-deficiency handling,
