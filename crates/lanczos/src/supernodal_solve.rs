@@ -8,26 +8,31 @@
 //! unknowns), so those per-call costs and the strided scatter dominate:
 //! the 8-column solve runs at 5–8 GFLOP/s. Here the right-hand sides are
 //! gathered eight at a time into rows of a row-major buffer (one row = 64
-//! bytes = one cache line), and each stored value $l_{ij}$ of the factor
-//! costs one fused multiply-add of two such rows, column by column
-//! (forward) and row by row (backward), with $D^{-1}$ applied as each
-//! column of the forward sweep completes. The vector width is chosen at
-//! run time by `pulp`, faer's SIMD layer (safe code).
+//! bytes = one cache line; [`crate::rows`]), and each stored value
+//! $l_{ij}$ of the factor costs one fused multiply-add of two such rows.
+//! Each row below a supernode is loaded and stored once per group of up to
+//! [`GROUP`] of the supernode's columns in the forward sweep, and read
+//! once per group into as many accumulators in the backward sweep; the
+//! fill-reducing permutation (and a diagonal scaling) are applied by the
+//! gather and scatter. The vector width is chosen at run time by `pulp`,
+//! faer's SIMD layer (safe code).
 //!
-//! Same arithmetic as the textbook column-oriented triangular solves:
-//! forward $y_j \mathrel{-}= l_{ij}\,y_i$ in increasing $j$, then
+//! Same arithmetic as the textbook triangular solves: forward
+//! $y_i \mathrel{-}= l_{ij}\,y_j$ for $i > j$ in increasing $j$, then
 //! $z = D^{-1} y$, then backward $x_j = z_j - \sum_{i>j} l_{ij} x_i$ in
-//! decreasing $j$; deterministic.
+//! decreasing $j$ (the sums grouped by supernode); deterministic.
 
 use faer::MatMut;
+use faer::prelude::{Reborrow, ReborrowMut};
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
 pub(crate) use crate::rows::WIDTH;
-
-/// Columns of a supernode applied together to each row below it.
-const GROUP: usize = 8;
 use crate::rows::{Row, axpy, gather, scale, scatter};
+
+/// Columns of a supernode applied together to each row below it
+/// (measured: 4 and 8 alike, 8 at most as fast).
+const GROUP: usize = 8;
 
 /// `x` ← $P^\top (L D L^\top)^{-1} P S$ `x` ($S = \operatorname{diag}$(`scale`),
 /// or $I$) for the supernodal factor given
@@ -62,7 +67,6 @@ pub(crate) fn solve_in_place(
     }
 }
 
-use faer::prelude::{Reborrow, ReborrowMut};
 struct Sweep<'a> {
     symbolic: &'a SymbolicSupernodalCholesky<usize>,
     values: &'a [f64],
@@ -90,7 +94,7 @@ impl WithSimd for Sweep<'_> {
         // the diagonal block listed in `row_idx[pat_ptr[s]..pat_ptr[s+1]]`.
         // Forward: the dense unit-lower triangle of the supernode, then the
         // rows below it (each loaded and stored once per group of up to
-        // four columns), then D⁻¹ on the supernode's rows.
+        // GROUP columns), then D⁻¹ on the supernode's rows.
         for s in 0..ns {
             let (start, c) = (begin[s], end[s] - begin[s]);
             let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
@@ -131,7 +135,7 @@ impl WithSimd for Sweep<'_> {
             }
         }
         // Backward with Lᵀ: the rows below the supernode (final) into up to
-        // four accumulators at a time, then the transposed triangle.
+        // GROUP accumulators at a time, then the transposed triangle.
         for s in (0..ns).rev() {
             let (start, c) = (begin[s], end[s] - begin[s]);
             let pattern = &row_idx[pat_ptr[s]..pat_ptr[s + 1]];
