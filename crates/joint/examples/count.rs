@@ -40,6 +40,19 @@ impl Cost for Counting<'_> {
             .set(self.precondition_vectors.get() + vectors.len());
         self.inner.precondition_flat(x, vectors)
     }
+    fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
+        self.precondition_calls
+            .set(self.precondition_calls.get() + 1);
+        self.precondition_vectors
+            .set(self.precondition_vectors.get() + 1);
+        self.inner.precondition(x, xi)
+    }
+    fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
+        self.inner.hessian_vector(x, xi, out)
+    }
+    fn hessian_vector_flat(&self, x: &[Mat<f64>], xi: &[f64], out: &mut [f64]) -> bool {
+        self.inner.hessian_vector_flat(x, xi, out)
+    }
 }
 
 fn main() {
@@ -47,7 +60,24 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(20);
-    let params = CoupleParams::new(K);
+    let mut params = CoupleParams::new(K);
+    // CQHB_METHOD=lbfgs|tr selects the optimizer; CQHB_KAPPA, CQHB_THETA and
+    // CQHB_RADIUS override the trust region's inner stopping rule and initial radius.
+    match std::env::var("CQHB_METHOD").as_deref() {
+        Ok("tr") => params.optimizer.method = cqhb_joint::optimize::Method::TrustRegion,
+        Ok("lbfgs") => params.optimizer.method = cqhb_joint::optimize::Method::Lbfgs,
+        _ => {}
+    }
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
+    if let Some(v) = env("CQHB_KAPPA") {
+        params.optimizer.trust_region.kappa = v;
+    }
+    if let Some(v) = env("CQHB_THETA") {
+        params.optimizer.trust_region.theta = v;
+    }
+    if let Some(v) = env("CQHB_RADIUS") {
+        params.optimizer.trust_region.initial_radius_factor = v;
+    }
     let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
     for seed in 1..=2 {
         let (s, c) = random_problem(seed);
@@ -98,8 +128,9 @@ fn main() {
         let (info, ev, pc, pv) = last.unwrap();
         let it = info.iterations.max(1) as f64;
         println!(
-            "{name:>11}: {:4} it {:4} ev {:4} P calls {:4} P rhs ({:.2}/it) fallbacks {} f={:.8e} {:?} {:7.3} ms {:5.1} us/it",
+            "{name:>11}: {:4} it {:5} Hv {:4} ev {:4} P calls {:4} P rhs ({:.2}/it) fallbacks {} f={:.8e} {:?} {:7.3} ms {:5.1} us/it",
             info.iterations,
+            info.hessian_products,
             ev,
             pc,
             pv,

@@ -75,6 +75,41 @@ pub trait Cost {
         let _ = (x, xi, out);
         false
     }
+
+    /// [`Cost::hessian_vector`] on *flat* vectors (the layout of
+    /// [`Cost::precondition_flat`]): writes $\nabla^2 f(X)[\xi]$ into `out`
+    /// (overwritten, the length of `xi`) and returns whether there is an
+    /// exact product. The default copies `xi` into matrices of the shapes
+    /// of `x` and calls [`Cost::hessian_vector`]. A cost may cache products
+    /// of the point `x` between calls at the same point (the trust region
+    /// calls it many times per point).
+    fn hessian_vector_flat(&self, x: &[Mat<f64>], xi: &[f64], out: &mut [f64]) -> bool {
+        let to_mats = |v: &[f64]| -> Vec<Mat<f64>> {
+            let mut offset = 0;
+            x.iter()
+                .map(|a| {
+                    let (r, c) = (a.nrows(), a.ncols());
+                    let m = Mat::from_fn(r, c, |i, j| v[offset + i + j * r]);
+                    offset += r * c;
+                    m
+                })
+                .collect()
+        };
+        let xi = to_mats(xi);
+        let mut h = to_mats(out);
+        if !self.hessian_vector(x, &xi, &mut h) {
+            return false;
+        }
+        let mut offset = 0;
+        for m in &h {
+            for j in 0..m.ncols() {
+                let n = m.nrows();
+                out[offset..offset + n].copy_from_slice(m.col_as_slice(j));
+                offset += n;
+            }
+        }
+        true
+    }
 }
 
 impl<C: Cost + ?Sized> Cost for &C {
@@ -96,5 +131,9 @@ impl<C: Cost + ?Sized> Cost for &C {
 
     fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
         (**self).hessian_vector(x, xi, out)
+    }
+
+    fn hessian_vector_flat(&self, x: &[Mat<f64>], xi: &[f64], out: &mut [f64]) -> bool {
+        (**self).hessian_vector_flat(x, xi, out)
     }
 }

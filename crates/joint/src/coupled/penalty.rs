@@ -157,3 +157,72 @@ pub(crate) fn penalty_hessian(
         par,
     );
 }
+
+/// What [`penalty_hessian_cached`] needs of the point $A$: $\Lambda A$
+/// ($k'\times k$) and the residual $R = \operatorname{sym}(A^\top\Lambda A) - T$
+/// ($k\times k$), plus the work buffers $W$ ($k'\times k$) and $\dot R$
+/// ($k\times k$) of one product.
+#[derive(Debug)]
+pub(crate) struct PenaltyHessianWork {
+    /// $\Lambda A$ and $R$.
+    point: PenaltyWork,
+    w: Mat<f64>,
+    dr: Mat<f64>,
+}
+
+impl PenaltyHessianWork {
+    /// Buffers for $A \in \mathbb{R}^{k'\times k}$.
+    pub(crate) fn new(k_prime: usize, k: usize) -> Self {
+        Self {
+            point: PenaltyWork::new(k_prime, k),
+            w: Mat::zeros(k_prime, k),
+            dr: Mat::zeros(k, k),
+        }
+    }
+
+    /// Sets the point $A$: $\Lambda A$ and $R$ (as in [`penalty`]).
+    pub(crate) fn set_point(&mut self, penalty: Penalty, evals: &[f64], a: MatRef<'_, f64>) {
+        // The value's residual is exactly R; the gradient is not needed.
+        let _ = self::penalty(penalty, evals, a, 1.0, None, &mut self.point);
+    }
+}
+
+/// [`penalty_hessian`] with the products of the point cached in `work`
+/// ([`PenaltyHessianWork::set_point`]); **overwrites** `out` with
+/// $\nabla^2 p(A)[Z] = 4\Lambda(ZR + A\dot R)$, $\dot R = \dot M$ for
+/// eq. 11 and $\dot M - \operatorname{Diag}(\dot M)$ for eq. 9,
+/// $\dot M = Z^\top\Lambda A + (Z^\top\Lambda A)^\top$ (three $k'\times k\times k$
+/// products, no allocation).
+pub(crate) fn penalty_hessian_cached(
+    penalty: Penalty,
+    evals: &[f64],
+    a: MatRef<'_, f64>,
+    z: MatRef<'_, f64>,
+    work: &mut PenaltyHessianWork,
+    mut out: faer::MatMut<'_, f64>,
+) {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Par};
+    let PenaltyHessianWork { point, w, dr } = work;
+    let PenaltyWork { la, r } = point;
+    let k = a.ncols();
+    matmul(dr.as_mut(), Accum::Replace, z.transpose(), la.as_ref(), 1.0, Par::Seq);
+    for j in 0..k {
+        for i in 0..j {
+            let d = dr[(i, j)] + dr[(j, i)];
+            dr[(i, j)] = d;
+            dr[(j, i)] = d;
+        }
+        dr[(j, j)] = match penalty {
+            Penalty::Off => 0.0,
+            Penalty::Ordered => 2.0 * dr[(j, j)],
+        };
+    }
+    matmul(w.as_mut(), Accum::Replace, z, r.as_ref(), 1.0, Par::Seq);
+    matmul(w.as_mut(), Accum::Add, a, dr.as_ref(), 1.0, Par::Seq);
+    for j in 0..k {
+        for ((o, x), l) in out.as_mut().col_mut(j).iter_mut().zip(w.col_as_slice(j)).zip(evals) {
+            *o = 4.0 * l * x;
+        }
+    }
+}

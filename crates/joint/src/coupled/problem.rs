@@ -4,7 +4,9 @@ use faer::Mat;
 
 use super::coupling_term::{coupling, coupling_hessian};
 use super::input::{Coupling, ShapeSpectrum, validate};
-use super::penalty::{Penalty, PenaltyWork, penalty, penalty_hessian};
+use super::penalty::{
+    Penalty, PenaltyHessianWork, PenaltyWork, penalty, penalty_hessian, penalty_hessian_cached,
+};
 use crate::Cost;
 use crate::error::JointError;
 use crate::manifold::{Stiefel, StiefelProduct};
@@ -114,6 +116,10 @@ pub struct CoupledProblem {
 struct CostWork {
     penalties: Vec<PenaltyWork>,
     residuals: Vec<Mat<f64>>,
+    /// The point of the cached Hessian data (flat; empty when none).
+    hessian_point: Vec<f64>,
+    /// Per shape, the penalty's products of the point [`CostWork::hessian_point`].
+    hessians: Vec<PenaltyHessianWork>,
 }
 
 /// Per column $j$ of the stacked variable $[A_1; \dots; A_N]$, the inverse
@@ -330,6 +336,12 @@ impl CoupledProblem {
                 .iter()
                 .map(|e| Mat::zeros(e.rows_source.nrows(), self.k))
                 .collect(),
+            hessian_point: Vec::new(),
+            hessians: self
+                .evals
+                .iter()
+                .map(|ev| PenaltyHessianWork::new(ev.len(), self.k))
+                .collect(),
         }
     }
 }
@@ -397,6 +409,103 @@ impl Cost for CoupledProblem {
                 ht,
             );
         }
+        true
+    }
+
+    /// The flat product caches $\Lambda_s A_s$ and the penalty residuals
+    /// $R_s$ of the point (recomputed only when `x` differs from the last
+    /// point, compared entry by entry), so a product costs three
+    /// $k'\times k\times k$ products per shape and two $l\times k'\times k$
+    /// per side of each coupling, with no allocation.
+    fn hessian_vector_flat(&self, x: &[Mat<f64>], xi: &[f64], out: &mut [f64]) -> bool {
+        assert_eq!(x.len(), self.evals.len());
+        let mut offsets = Vec::with_capacity(x.len() + 1);
+        let mut n = 0;
+        for a in x {
+            offsets.push(n);
+            n += a.nrows() * a.ncols();
+        }
+        offsets.push(n);
+        assert_eq!(xi.len(), n);
+        assert_eq!(out.len(), n);
+        fn view<'v>(v: &'v [f64], offsets: &[usize], x: &[Mat<f64>], s: usize) -> faer::MatRef<'v, f64> {
+            faer::MatRef::from_column_major_slice(
+                &v[offsets[s]..offsets[s + 1]],
+                x[s].nrows(),
+                x[s].ncols(),
+            )
+        }
+        self.work.with(
+            || self.new_work(),
+            |w| {
+                let same = w.hessian_point.len() == n
+                    && x.iter().enumerate().all(|(s, a)| {
+                        (0..a.ncols()).all(|j| {
+                            let base = offsets[s] + j * a.nrows();
+                            w.hessian_point[base..base + a.nrows()] == *a.col_as_slice(j)
+                        })
+                    });
+                if !same {
+                    w.hessian_point.resize(n, 0.0);
+                    for (s, ((ev, a), hw)) in
+                        self.evals.iter().zip(x).zip(&mut w.hessians).enumerate()
+                    {
+                        hw.set_point(self.penalty, ev, a.as_ref());
+                        for j in 0..a.ncols() {
+                            let base = offsets[s] + j * a.nrows();
+                            w.hessian_point[base..base + a.nrows()]
+                                .copy_from_slice(a.col_as_slice(j));
+                        }
+                    }
+                }
+                for (s, ((ev, a), hw)) in self.evals.iter().zip(x).zip(&mut w.hessians).enumerate()
+                {
+                    let (r, c) = (a.nrows(), a.ncols());
+                    let o = faer::MatMut::from_column_major_slice_mut(
+                        &mut out[offsets[s]..offsets[s + 1]],
+                        r,
+                        c,
+                    );
+                    penalty_hessian_cached(self.penalty, ev, a.as_ref(), view(xi, &offsets, x, s), hw, o);
+                }
+                if self.mu != 0.0 {
+                    use faer::linalg::matmul::matmul;
+                    use faer::{Accum, Par};
+                    for (e, res) in self.edges.iter().zip(&mut w.residuals) {
+                        // Ė V² with Ė = R_s Z_s − R_t Z_t.
+                        let (zs, zt) = (view(xi, &offsets, x, e.source), view(xi, &offsets, x, e.target));
+                        matmul(res.as_mut(), Accum::Replace, e.rows_source.as_ref(), zs, 1.0, Par::Seq);
+                        matmul(res.as_mut(), Accum::Add, e.rows_target.as_ref(), zt, -1.0, Par::Seq);
+                        if let Some(v) = &e.v2 {
+                            for (j, vj) in v.iter().enumerate() {
+                                for y in res.col_as_slice_mut(j) {
+                                    *y *= vj;
+                                }
+                            }
+                        }
+                        for (side, rows, sign) in [
+                            (e.source, &e.rows_source, 2.0),
+                            (e.target, &e.rows_target, -2.0),
+                        ] {
+                            let (r, c) = (x[side].nrows(), x[side].ncols());
+                            let o = faer::MatMut::from_column_major_slice_mut(
+                                &mut out[offsets[side]..offsets[side + 1]],
+                                r,
+                                c,
+                            );
+                            matmul(
+                                o,
+                                Accum::Add,
+                                rows.as_ref().transpose(),
+                                res.as_ref(),
+                                sign * self.mu,
+                                Par::Seq,
+                            );
+                        }
+                    }
+                }
+            },
+        );
         true
     }
 

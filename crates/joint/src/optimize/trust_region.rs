@@ -8,14 +8,24 @@
 //! (factor-wise on a product), from the cost's Euclidean Hessian-vector
 //! product ([`Cost::hessian_vector`]) or, without one, a forward difference
 //! of the Euclidean gradient.
+//!
+//! Every tangent vector is flat (the layout of the line-search methods), the
+//! inner solver allocates nothing, and one inner step is one Hessian product
+//! ([`Cost::hessian_vector_flat`], which may cache products of the point),
+//! one preconditioner application ([`Cost::precondition_flat`], one
+//! right-hand side), two tangent projections (of $\operatorname{Hess}f[\delta]$
+//! and of $P r$) and the fused SIMD vector updates. The term
+//! $\xi\operatorname{sym}(X^\top\nabla f)$ uses the $p\times p$
+//! $\operatorname{sym}(X_s^\top\nabla_s f)$ formed once per accepted point.
 
 use std::time::Instant;
 
-use faer::Mat;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
 
+use super::flat::{self, Layout, Scratch};
 use super::{Info, OptimizeError, Params, StopReason};
 use crate::Cost;
-use crate::linalg::{axpy, scale};
 use crate::manifold::StiefelProduct;
 
 /// A rejected step counts as a stall when the model decrease is below this
@@ -26,35 +36,28 @@ const FLOOR_ULPS: f64 = 100.0;
 /// of $f$ both the actual and the predicted decrease are rounding noise.
 const RHO_REGULARIZATION: f64 = 1e3;
 
-fn zeros_like(x: &[Mat<f64>]) -> Vec<Mat<f64>> {
-    x.iter().map(|a| Mat::zeros(a.nrows(), a.ncols())).collect()
-}
-
-fn copy(dst: &mut [Mat<f64>], src: &[Mat<f64>]) {
-    for (d, s) in dst.iter_mut().zip(src) {
-        d.as_mut().copy_from(s.as_ref());
-    }
-}
-
-/// What the Hessian needs at the current point, and the workspaces of the
-/// inner solver (allocated once per run).
+/// What the Hessian needs at the current point, and the flat workspaces of
+/// the inner solver (allocated once per run).
 struct Model<'a, C: Cost + ?Sized> {
     cost: &'a C,
     manifold: &'a StiefelProduct,
+    layout: Layout,
+    scratch: Scratch,
     preconditioned: bool,
     exact: bool,
     /// $\operatorname{sym}(X_s^\top\nabla_s f)$ per factor at the current point.
     sym: Vec<Mat<f64>>,
-    /// Euclidean gradient at the current point (for the forward difference).
-    egrad: Vec<Mat<f64>>,
-    eta: Vec<Mat<f64>>,
-    heta: Vec<Mat<f64>>,
-    r: Vec<Mat<f64>>,
-    z: Vec<Mat<f64>>,
-    delta: Vec<Mat<f64>>,
-    hdelta: Vec<Mat<f64>>,
-    /// Scratch for the forward difference.
+    /// Euclidean gradient at the current point, flat (for the forward difference).
+    egrad: Vec<f64>,
+    eta: Vec<f64>,
+    heta: Vec<f64>,
+    r: Vec<f64>,
+    z: Vec<f64>,
+    delta: Vec<f64>,
+    hdelta: Vec<f64>,
+    /// Scratch of the forward difference: the shifted point and its gradient.
     shifted: Vec<Mat<f64>>,
+    shifted_grad: Vec<Mat<f64>>,
 }
 
 /// How the inner solver ended.
@@ -69,151 +72,147 @@ impl<C: Cost + ?Sized> Model<'_, C> {
     /// Sets the point-dependent part of the Hessian at `x` with Euclidean gradient `egrad`.
     fn set_point(&mut self, x: &[Mat<f64>], egrad: &[Mat<f64>]) {
         for ((s, a), g) in self.sym.iter_mut().zip(x).zip(egrad) {
-            *s = crate::manifold::sym_tmul(a.as_ref(), g.as_ref());
+            matmul(
+                s.as_mut(),
+                Accum::Replace,
+                a.as_ref().transpose(),
+                g.as_ref(),
+                1.0,
+                Par::Seq,
+            );
+            let p = s.nrows();
+            for j in 0..p {
+                for i in 0..j {
+                    let m = 0.5 * (s[(i, j)] + s[(j, i)]);
+                    s[(i, j)] = m;
+                    s[(j, i)] = m;
+                }
+            }
         }
         if !self.exact {
-            copy(&mut self.egrad, egrad);
+            self.layout.gather(egrad, &mut self.egrad);
         }
     }
 
     /// `out` $= \operatorname{Hess} f(x)[\xi]$ (tangent `xi`).
-    fn hessian(&mut self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) {
-        if !self.exact {
+    fn hessian(&mut self, x: &[Mat<f64>], xi: &[f64], out: &mut [f64]) {
+        if self.exact {
+            self.cost.hessian_vector_flat(x, xi, out);
+        } else {
             // Forward difference of the Euclidean gradient in the ambient space.
-            let norm = self.manifold.norm(xi);
+            let norm = flat::dot(xi, xi).sqrt();
             let xnorm = self.manifold.norm(x).max(1.0);
             let h = if norm > 0.0 {
                 f64::EPSILON.sqrt() * xnorm / norm
             } else {
                 1.0
             };
-            for ((s, a), d) in self.shifted.iter_mut().zip(x).zip(xi) {
-                s.as_mut().copy_from(a.as_ref());
-                axpy(s, h, d.as_ref());
+            for (s, (sh, a)) in self.shifted.iter_mut().zip(x).enumerate() {
+                let d = self.layout.factor(xi, s);
+                for j in 0..a.ncols() {
+                    for i in 0..a.nrows() {
+                        sh[(i, j)] = a[(i, j)] + h * d[(i, j)];
+                    }
+                }
             }
-            self.cost.value_and_gradient(&self.shifted, out);
-            for (o, g) in out.iter_mut().zip(&self.egrad) {
-                axpy(o, -1.0, g.as_ref());
-                scale(o, 1.0 / h);
-            }
-        } else {
-            self.cost.hessian_vector(x, xi, out);
+            self.cost
+                .value_and_gradient(&self.shifted, &mut self.shifted_grad);
+            self.layout.gather(&self.shifted_grad, out);
+            flat::axpy(out, -1.0, &self.egrad);
+            flat::scale(out, 1.0 / h);
         }
-        for ((o, d), s) in out.iter_mut().zip(xi).zip(&self.sym) {
-            faer::linalg::matmul::matmul(
-                o.as_mut(),
-                faer::Accum::Add,
-                d.as_ref(),
-                s.as_ref(),
-                -1.0,
-                faer::Par::Seq,
-            );
+        for (s, sym) in self.sym.iter().enumerate() {
+            let (o, d) = (self.layout.factor_mut(out, s), self.layout.factor(xi, s));
+            matmul(o, Accum::Add, d, sym.as_ref(), -1.0, Par::Seq);
         }
-        self.manifold.project_in_place(x, out);
+        flat::project(&self.layout, x, out, &mut self.scratch);
     }
 
-    /// `z` $= \Pi_x P\,\Pi_x r$ (or $r$ without a preconditioner).
+    /// `z` $= \Pi_x P r$ (or $r$ without a preconditioner; $r$ is tangent).
     fn precondition(&mut self, x: &[Mat<f64>]) {
-        copy(&mut self.z, &self.r);
+        self.z.copy_from_slice(&self.r);
         if self.preconditioned {
-            self.cost.precondition(x, &mut self.z);
-            self.manifold.project_in_place(x, &mut self.z);
+            self.cost.precondition_flat(x, &mut [&mut self.z]);
+            flat::project(&self.layout, x, &mut self.z, &mut self.scratch);
         }
     }
 
     /// Truncated CG on $m(\eta) = f + \langle g,\eta\rangle + \tfrac12\langle\eta, H\eta\rangle$,
-    /// $\lVert\eta\rVert_{P^{-1}} \le \Delta$; the step is left in `eta`, $H\eta$ in `heta`.
+    /// $\lVert\eta\rVert_{P^{-1}} \le \Delta$; the step is left in `eta`,
+    /// $H\eta$ in `heta`; returns also $m(\eta) - f$ in `model`.
     fn tcg(
         &mut self,
         x: &[Mat<f64>],
-        grad: &[Mat<f64>],
+        grad: &[f64],
         radius: f64,
         max_inner: usize,
         params: &super::TrustRegionParams,
-    ) -> Inner {
-        let m = self.manifold;
-        for (e, h) in self.eta.iter_mut().zip(self.heta.iter_mut()) {
-            e.as_mut().fill(0.0);
-            h.as_mut().fill(0.0);
-        }
-        copy(&mut self.r, grad);
+    ) -> (Inner, f64) {
+        self.eta.fill(0.0);
+        self.heta.fill(0.0);
+        self.r.copy_from_slice(grad);
         self.precondition(x);
-        let mut z_r = m.inner(&self.z, &self.r);
+        let mut z_r = flat::dot(&self.z, &self.r);
         let mut d_pd = z_r;
         for (d, z) in self.delta.iter_mut().zip(&self.z) {
-            d.as_mut().copy_from(z.as_ref());
-            scale(d, -1.0);
+            *d = -z;
         }
         let (mut e_pd, mut e_pe) = (0.0_f64, 0.0_f64);
-        let r0 = m.norm(&self.r);
+        let r0 = flat::dot(&self.r, &self.r).sqrt();
         let target = r0 * r0.powf(params.theta).min(params.kappa);
         let radius2 = radius * radius;
         let mut model = 0.0;
         let mut products = 0;
-        let mut hdelta = std::mem::take(&mut self.hdelta);
-        let delta = std::mem::take(&mut self.delta);
         let mut boundary = false;
-        let mut delta = delta;
+        let mut hdelta = std::mem::take(&mut self.hdelta);
+        let mut delta = std::mem::take(&mut self.delta);
         while products < max_inner {
             self.hessian(x, &delta, &mut hdelta);
             products += 1;
-            let d_hd = m.inner(&delta, &hdelta);
+            let d_hd = flat::dot(&delta, &hdelta);
             let alpha = z_r / d_hd;
             let e_pe_new = e_pe + 2.0 * alpha * e_pd + alpha * alpha * d_pd;
             if d_hd.is_nan() || d_hd <= 0.0 || e_pe_new >= radius2 || !alpha.is_finite() {
                 // Negative curvature or the boundary: go to the boundary.
                 let tau = (-e_pd + (e_pd * e_pd + d_pd * (radius2 - e_pe)).sqrt()) / d_pd;
                 if tau.is_finite() {
-                    for (e, d) in self.eta.iter_mut().zip(&delta) {
-                        axpy(e, tau, d.as_ref());
-                    }
-                    for (h, hd) in self.heta.iter_mut().zip(&hdelta) {
-                        axpy(h, tau, hd.as_ref());
-                    }
+                    flat::axpy(&mut self.eta, tau, &delta);
+                    flat::axpy(&mut self.heta, tau, &hdelta);
                 }
+                model = flat::dot(grad, &self.eta) + 0.5 * flat::dot(&self.eta, &self.heta);
                 boundary = true;
                 break;
             }
-            for (e, d) in self.eta.iter_mut().zip(&delta) {
-                axpy(e, alpha, d.as_ref());
-            }
-            for (h, hd) in self.heta.iter_mut().zip(&hdelta) {
-                axpy(h, alpha, hd.as_ref());
-            }
+            // m(η) − f = ⟨g, η⟩ + ½⟨η, Hη⟩, each inner product fused with its update.
+            let g_e = flat::axpy_dot(&mut self.eta, alpha, &delta, grad);
+            let e_he = flat::axpy_dot(&mut self.heta, alpha, &hdelta, &self.eta);
+            let new_model = g_e + 0.5 * e_he;
             // Safeguard: the model must decrease (it does in exact arithmetic).
-            let new_model = m.inner(grad, &self.eta) + 0.5 * m.inner(&self.eta, &self.heta);
             if new_model >= model {
-                for (e, d) in self.eta.iter_mut().zip(&delta) {
-                    axpy(e, -alpha, d.as_ref());
-                }
-                for (h, hd) in self.heta.iter_mut().zip(&hdelta) {
-                    axpy(h, -alpha, hd.as_ref());
-                }
+                flat::axpy(&mut self.eta, -alpha, &delta);
+                flat::axpy(&mut self.heta, -alpha, &hdelta);
                 break;
             }
             model = new_model;
             e_pe = e_pe_new;
-            for (r, hd) in self.r.iter_mut().zip(&hdelta) {
-                axpy(r, alpha, hd.as_ref());
-            }
-            if m.norm(&self.r) <= target {
+            flat::axpy(&mut self.r, alpha, &hdelta);
+            if flat::dot(&self.r, &self.r).sqrt() <= target {
                 break;
             }
             self.precondition(x);
             let z_r_old = z_r;
-            z_r = m.inner(&self.z, &self.r);
+            z_r = flat::dot(&self.z, &self.r);
             let beta = z_r / z_r_old;
+            // δ ← βδ − z stays tangent: a combination of tangent vectors.
             for (d, z) in delta.iter_mut().zip(&self.z) {
-                scale(d, beta);
-                axpy(d, -1.0, z.as_ref());
+                *d = beta * *d - z;
             }
-            // `delta` stays tangent: a combination of tangent vectors.
             e_pd = beta * (e_pd + alpha * d_pd);
             d_pd = z_r + beta * beta * d_pd;
         }
         self.hdelta = hdelta;
         self.delta = delta;
-        Inner { boundary, products }
+        (Inner { boundary, products }, model)
     }
 }
 
@@ -227,14 +226,18 @@ pub(super) fn minimize<C: Cost + ?Sized>(
     start: Instant,
 ) -> Result<(Vec<Mat<f64>>, Info), OptimizeError> {
     let tr = &params.trust_region;
+    let layout = Layout::new(manifold);
+    let mut scratch = Scratch::new(&layout);
     let mut x = x0;
-    let mut egrad = zeros_like(&x);
+    let mut egrad = layout.zero_mats();
     let mut f = cost.value_and_gradient(&x, &mut egrad);
-    if !f.is_finite() || !egrad.iter().all(|g| crate::linalg::all_finite(g.as_ref())) {
+    let mut grad = layout.zeros();
+    layout.gather(&egrad, &mut grad);
+    if !f.is_finite() || !flat::all_finite(&grad) {
         return Err(OptimizeError::NonFiniteStart { value: f });
     }
-    let mut grad = manifold.project(&x, &egrad);
-    let mut gnorm = manifold.norm(&grad);
+    flat::project(&layout, &x, &mut grad, &mut scratch);
+    let mut gnorm = flat::dot(&grad, &grad).sqrt();
     let tolerance = params
         .gradient_abs_tolerance
         .max(params.gradient_rel_tolerance * gnorm);
@@ -242,11 +245,11 @@ pub(super) fn minimize<C: Cost + ?Sized>(
 
     let preconditioned = params.precondition && {
         let mut probe = grad.clone();
-        cost.precondition(&x, &mut probe)
+        cost.precondition_flat(&x, &mut [&mut probe])
     };
     let exact = {
-        let mut probe = zeros_like(&x);
-        cost.hessian_vector(&x, &grad, &mut probe)
+        let mut probe = layout.zeros();
+        cost.hessian_vector_flat(&x, &grad, &mut probe)
     };
     let mut model = Model {
         cost,
@@ -254,14 +257,17 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         preconditioned,
         exact,
         sym: x.iter().map(|a| Mat::zeros(a.ncols(), a.ncols())).collect(),
-        egrad: zeros_like(&x),
-        eta: zeros_like(&x),
-        heta: zeros_like(&x),
-        r: zeros_like(&x),
-        z: zeros_like(&x),
-        delta: zeros_like(&x),
-        hdelta: zeros_like(&x),
-        shifted: zeros_like(&x),
+        egrad: layout.zeros(),
+        eta: layout.zeros(),
+        heta: layout.zeros(),
+        r: layout.zeros(),
+        z: layout.zeros(),
+        delta: layout.zeros(),
+        hdelta: layout.zeros(),
+        shifted: layout.zero_mats(),
+        shifted_grad: layout.zero_mats(),
+        scratch: Scratch::new(&layout),
+        layout: layout.clone(),
     };
     model.set_point(&x, &egrad);
     let max_inner = if tr.max_inner == 0 {
@@ -270,9 +276,9 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         tr.max_inner
     };
     // Initial radius: the P⁻¹-length of the preconditioned gradient step.
-    copy(&mut model.r, &grad);
+    model.r.copy_from_slice(&grad);
     model.precondition(&x);
-    let step = manifold.inner(&grad, &model.z).sqrt();
+    let step = flat::dot(&grad, &model.z).sqrt();
     let mut radius = tr.initial_radius_factor
         * if step.is_finite() && step > 0.0 {
             step
@@ -280,7 +286,8 @@ pub(super) fn minimize<C: Cost + ?Sized>(
             gnorm.max(f64::MIN_POSITIVE)
         };
     let max_radius = radius * tr.max_radius_factor;
-    let mut egrad_new = zeros_like(&x);
+    let mut egrad_new = layout.zero_mats();
+    let mut xt = layout.zero_mats();
     let mut outer = 0;
 
     let reason = loop {
@@ -298,42 +305,46 @@ pub(super) fn minimize<C: Cost + ?Sized>(
             }
         }
         outer += 1;
-        let inner = model.tcg(&x, &grad, radius, max_inner, tr);
+        let (inner, model_change) = model.tcg(&x, &grad, radius, max_inner, tr);
         info.hessian_products += inner.products;
-        let predicted =
-            -(manifold.inner(&grad, &model.eta) + 0.5 * manifold.inner(&model.eta, &model.heta));
-        let trial = manifold
-            .retract(&x, &model.eta, 1.0, params.retraction)
-            .ok()
-            .map(|xt| {
-                let ft = cost.value_and_gradient(&xt, &mut egrad_new);
-                (xt, ft)
-            });
-        if trial.is_some() {
+        let predicted = -model_change;
+        let retracted = flat::retract(
+            &layout,
+            manifold,
+            &x,
+            &model.eta,
+            1.0,
+            params.retraction,
+            &mut xt,
+            &mut scratch,
+        )
+        .is_ok();
+        let ft = if retracted {
             info.evaluations += 1;
-        }
-        let trial = trial.filter(|(_, ft)| {
-            ft.is_finite()
+            let ft = cost.value_and_gradient(&xt, &mut egrad_new);
+            let finite = ft.is_finite()
                 && egrad_new
                     .iter()
-                    .all(|g| crate::linalg::all_finite(g.as_ref()))
-        });
+                    .all(|g| (0..g.ncols()).all(|j| flat::all_finite(g.col_as_slice(j))));
+            finite.then_some(ft)
+        } else {
+            None
+        };
         let reg = RHO_REGULARIZATION * f64::EPSILON * f.abs().max(1.0);
-        let rho = trial.as_ref().map_or(f64::NEG_INFINITY, |(_, ft)| {
-            (f - ft + reg) / (predicted + reg)
-        });
+        let rho = ft.map_or(f64::NEG_INFINITY, |ft| (f - ft + reg) / (predicted + reg));
         if rho < 0.25 {
             radius *= 0.25;
         } else if rho > 0.75 && inner.boundary {
             radius = (2.0 * radius).min(max_radius);
         }
-        match trial {
-            Some((xt, ft)) if rho > tr.rho_prime && ft <= f && predicted > 0.0 => {
-                x = xt;
+        match ft {
+            Some(ft) if rho > tr.rho_prime && ft <= f && predicted > 0.0 => {
+                std::mem::swap(&mut x, &mut xt);
                 f = ft;
                 std::mem::swap(&mut egrad, &mut egrad_new);
-                grad = manifold.project(&x, &egrad);
-                gnorm = manifold.norm(&grad);
+                layout.gather(&egrad, &mut grad);
+                flat::project(&layout, &x, &mut grad, &mut scratch);
+                gnorm = flat::dot(&grad, &grad).sqrt();
                 model.set_point(&x, &egrad);
                 info.iterations += 1;
                 info.objective_trace.push(f);
