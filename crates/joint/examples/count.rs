@@ -1,7 +1,8 @@
-//! Deterministic work counts of one default L-BFGS solve on the bench
-//! problems (k = 20, k' = 40, l = 40): iterations, cost evaluations,
-//! preconditioner calls and right-hand sides, and the time per solve and
-//! per iteration (best of `CQHB_REPEATS`, default 20, back to back).
+//! Deterministic work counts of one default solve (the trust region;
+//! `CQHB_METHOD=lbfgs` for L-BFGS) on the bench problems (k = 20, k' = 40,
+//! l = 40): iterations, Hessian products, cost evaluations, preconditioner
+//! calls and right-hand sides, and the time per solve and per iteration
+//! (best of `CQHB_REPEATS`, default 20, back to back).
 //!
 //! `cargo run --release -p cqhb-joint --example count`
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
@@ -77,6 +78,9 @@ fn main() {
     }
     if let Some(v) = env("CQHB_RADIUS") {
         params.optimizer.trust_region.initial_radius_factor = v;
+    }
+    if let Some(v) = env("CQHB_MAX_INNER") {
+        params.optimizer.trust_region.max_inner = v as usize;
     }
     let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
     for seed in 1..=2 {

@@ -5,7 +5,7 @@
 //! evaluations, ms per solve (min and max of `REPEATS`), µs per iteration,
 //! final ratios and residuals; then the building blocks in µs.
 //!
-//! `cargo run --release -p cqhb-joint --example profile [lbfgs|lbfgs-noprec|tr|gd]`
+//! `cargo run --release -p cqhb-joint --example profile [lbfgs|lbfgs-noprec|tr|gd|default]`
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 
 #[path = "../benches/problems/mod.rs"]
@@ -85,26 +85,46 @@ fn real_problems() -> Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> {
 }
 
 fn main() {
-    let which = std::env::args().nth(1).unwrap_or_else(|| "lbfgs".into());
+    let which = std::env::args().nth(1).unwrap_or_else(|| "default".into());
     let mut params = CoupleParams::new(K);
     match which.as_str() {
-        "lbfgs" => {}
-        "lbfgs-noprec" => params.optimizer.precondition = false,
+        "default" => {}
+        "lbfgs" => params.optimizer.method = Method::Lbfgs,
+        "lbfgs-noprec" => {
+            params.optimizer.method = Method::Lbfgs;
+            params.optimizer.precondition = false;
+        }
         "tr" => params.optimizer.method = Method::TrustRegion,
         "gd" => params.optimizer.method = Method::GradientDescent,
         m => panic!("unknown method {m}"),
     }
-    if let Some(t) = std::env::var("CQHB_TOL").ok().and_then(|s| s.parse().ok()) {
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
+    if let Some(t) = env("CQHB_TOL") {
         params.optimizer.gradient_rel_tolerance = t;
+    }
+    // The trust region's inner stopping rule and initial radius.
+    if let Some(v) = env("CQHB_KAPPA") {
+        params.optimizer.trust_region.kappa = v;
+    }
+    if let Some(v) = env("CQHB_THETA") {
+        params.optimizer.trust_region.theta = v;
+    }
+    if let Some(v) = env("CQHB_RADIUS") {
+        params.optimizer.trust_region.initial_radius_factor = v;
+    }
+    if let Some(v) = env("CQHB_MAX_INNER") {
+        params.optimizer.trust_region.max_inner = v as usize;
     }
     let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
     for seed in 1..=2 {
         let (s, c) = random_problem(seed);
         cases.push((format!("random/{seed}"), s, c));
     }
-    for seed in 1..=2 {
-        let (s, c) = near_isometric_problem(seed);
-        cases.push((format!("near_iso/{seed}"), s, c));
+    if std::env::var_os("CQHB_SKIP_NEAR").is_none() {
+        for seed in 1..=2 {
+            let (s, c) = near_isometric_problem(seed);
+            cases.push((format!("near_iso/{seed}"), s, c));
+        }
     }
     if std::env::var_os("CQHB_SKIP_REAL").is_none() {
         cases.extend(real_problems());
@@ -124,8 +144,9 @@ fn main() {
             .iter()
             .fold((f64::INFINITY, 0.0_f64), |(a, b), &t| (a.min(t), b.max(t)));
         println!(
-            "{name:>12} {which}: {:5} it {:5} ev {:7.2}-{:7.2} ms {:6.1} us/it {:?} f={:.8e} |g|={:.2e} tol={:.2e} ratio {:.4?}->{:.4?} resid {:.4?}->{:.4?}",
+            "{name:>12} {which}: {:5} it {:5} Hv {:5} ev {:7.2}-{:7.2} ms {:6.1} us/it {:?} f={:.8e} |g|={:.2e} tol={:.2e} ratio {:.4?}->{:.4?} resid {:.4?}->{:.4?}",
             o.iterations,
+            o.hessian_products,
             o.evaluations,
             lo * 1e3,
             hi * 1e3,

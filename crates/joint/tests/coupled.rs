@@ -438,7 +438,9 @@ fn non_convergence_is_an_error_carrying_the_best_point() {
     )];
     let mut params = CoupleParams::new(k);
     params.mu = 10.0;
-    params.optimizer.max_iterations = 2;
+    // Four outer steps of the trust region (the default): here the first
+    // two are rejected (the radius shrinks), two are accepted.
+    params.optimizer.max_iterations = 4;
     match couple(&shapes, &couplings, &params) {
         Err(JointError::NotConverged { best, info }) => {
             assert_eq!(info.optimizer.stop_reason, StopReason::MaxIterations);

@@ -442,7 +442,11 @@ impl Cost for CoupledProblem {
                     && x.iter().enumerate().all(|(s, a)| {
                         (0..a.ncols()).all(|j| {
                             let base = offsets[s] + j * a.nrows();
-                            w.hessian_point[base..base + a.nrows()] == *a.col_as_slice(j)
+                            // Branch-free (vectorizes): no early exit.
+                            w.hessian_point[base..base + a.nrows()]
+                                .iter()
+                                .zip(a.col_as_slice(j))
+                                .fold(true, |same, (p, q)| same & (p == q))
                         })
                     });
                 if !same {

@@ -5,15 +5,18 @@ use crate::manifold::Retraction;
 /// The optimization method.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
-    /// Riemannian L-BFGS with a weak Wolfe line search (default).
-    #[default]
+    /// Riemannian L-BFGS with a weak Wolfe line search.
     Lbfgs,
     /// Riemannian steepest descent with Armijo backtracking.
     GradientDescent,
     /// Riemannian trust-region method with a truncated (Steihaug–Toint)
     /// conjugate-gradient inner solver on the exact Riemannian Hessian
     /// ([`Cost::hessian_vector`](crate::Cost::hessian_vector)), preconditioned
-    /// by the cost's preconditioner; see [`TrustRegionParams`].
+    /// by the cost's preconditioner; see [`TrustRegionParams`]. Default:
+    /// on the coupled problems of the benchmarks it needs 10–40× fewer
+    /// outer iterations than L-BFGS and is faster per solve (see the
+    /// [module docs](super)).
+    #[default]
     TrustRegion,
 }
 
@@ -33,16 +36,23 @@ pub struct TrustRegionParams {
     /// Maximum inner (conjugate-gradient) iterations per outer step; `0`
     /// means the manifold dimension. Default 0.
     pub max_inner: usize,
-    /// $\kappa$ of the inner stopping rule. Default $0.1$.
+    /// $\kappa$ of the inner stopping rule. Default $0.2$.
     pub kappa: f64,
-    /// $\theta$ of the inner stopping rule. Default $1$ (quadratic).
+    /// $\theta$ of the inner stopping rule. Default $0.25$: with the
+    /// preconditioned gradient norms of the coupled problem
+    /// ($\lVert r_0\rVert \lesssim 10^{-1}$) the old $\theta = 1$ made every
+    /// inner solve quadratic-accurate, which costs more Hessian products
+    /// than the extra outer iterations of a looser solve (random problems,
+    /// seeds 1/2: 474/852 products at $\kappa = 0.1$, $\theta = 1$, radius
+    /// factor 1 against 276/329 now; real pairs 2349/1176 against 1073/625).
     pub theta: f64,
     /// $\rho'$, the acceptance threshold, in $[0, 1/4)$. Default $0.1$.
     pub rho_prime: f64,
     /// The initial radius, in the norm of the preconditioner (the
     /// $P^{-1}$-norm; the Frobenius norm without one), as a multiple of the
     /// length $\sqrt{\langle g, Pg\rangle}$ of the preconditioned gradient
-    /// step. Default $1$.
+    /// step. Default $3$ (1, 2, 3, 10 and 100 were measured; the count is
+    /// sensitive to it by ±20 %, 3 was best on the random and real pairs).
     pub initial_radius_factor: f64,
     /// The largest radius as a multiple of the initial one. Default $10^3$.
     pub max_radius_factor: f64,
@@ -52,10 +62,10 @@ impl Default for TrustRegionParams {
     fn default() -> Self {
         Self {
             max_inner: 0,
-            kappa: 0.1,
-            theta: 1.0,
+            kappa: 0.2,
+            theta: 0.25,
             rho_prime: 0.1,
-            initial_radius_factor: 1.0,
+            initial_radius_factor: 3.0,
             max_radius_factor: 1e3,
         }
     }
@@ -105,7 +115,7 @@ impl Default for LineSearchParams {
 /// [`Params::max_iterations`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
-    /// Method. Default [`Method::Lbfgs`].
+    /// Method. Default [`Method::TrustRegion`].
     pub method: Method,
     /// L-BFGS memory (number of stored pairs). Default 10.
     pub memory: usize,
@@ -155,7 +165,7 @@ pub struct Params {
 impl Default for Params {
     fn default() -> Self {
         Self {
-            method: Method::Lbfgs,
+            method: Method::TrustRegion,
             memory: 10,
             transport_memory: false,
             precondition: true,
