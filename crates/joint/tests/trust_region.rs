@@ -123,7 +123,9 @@ fn trust_region_converges_on_random_problems() {
             assert!(o.hessian_products > 0);
             assert!(o.feasibility_error < 1e-12);
             assert!(x.iter().all(|a| common::orth_error(a) < 1e-12));
-            let (_, lb) = couple(&shapes, &couplings, &CoupleParams::new(k)).unwrap();
+            let mut lbfgs = CoupleParams::new(k);
+            lbfgs.optimizer.method = Method::Lbfgs;
+            let (_, lb) = couple(&shapes, &couplings, &lbfgs).unwrap();
             let (f, g) = (o.final_objective, lb.optimizer.final_objective);
             assert!(f <= g * (1.0 + 1e-6), "seed {seed}: TR {f} vs L-BFGS {g}");
             assert!(o.iterations < lb.optimizer.iterations);
@@ -184,7 +186,9 @@ fn trust_region_converges_on_near_isometric_and_four_shape_problems() {
             info.off_diagonal_ratio.iter().all(|&q| q < 0.05),
             "{info:?}"
         );
-        let (_, lb) = match couple(&shapes, &couplings, &CoupleParams::new(k)) {
+        let mut lbfgs = CoupleParams::new(k);
+        lbfgs.optimizer.method = Method::Lbfgs;
+        let (_, lb) = match couple(&shapes, &couplings, &lbfgs) {
             Ok(r) => r,
             Err(cqhb_joint::JointError::NotConverged { best, info }) => (best, *info),
             Err(e) => panic!("{e}"),

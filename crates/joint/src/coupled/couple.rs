@@ -64,7 +64,12 @@ pub struct CoupleParams {
     pub coupling_scaling: CouplingScaling,
     /// Default [`Init::DEFAULT`] (eq. 17 with cluster rotations).
     pub init: Init,
-    /// The optimizer (default Riemannian L-BFGS, see [`optimize::Params`]).
+    /// The optimizer: [`optimize::Params::default`] except for the method,
+    /// the preconditioned Riemannian trust region
+    /// ([`Method::TrustRegion`](optimize::Method::TrustRegion)) on the
+    /// problem's exact Hessian: at $k = 20$, $k' = 40$, $l = 40$ it is
+    /// 1.1–1.2× faster than L-BFGS on random problems and 1.4–2× on the
+    /// real pairs (see the [`optimize`] module docs).
     pub optimizer: optimize::Params,
 }
 
@@ -78,7 +83,10 @@ impl CoupleParams {
             eigenvalue_scaling: EigenvalueScaling::Largest,
             coupling_scaling: CouplingScaling::Energy,
             init: Init::DEFAULT,
-            optimizer: optimize::Params::default(),
+            optimizer: optimize::Params {
+                method: optimize::Method::TrustRegion,
+                ..optimize::Params::default()
+            },
         }
     }
 }

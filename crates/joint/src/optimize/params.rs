@@ -5,18 +5,19 @@ use crate::manifold::Retraction;
 /// The optimization method.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
-    /// Riemannian L-BFGS with a weak Wolfe line search.
+    /// Riemannian L-BFGS with a weak Wolfe line search (default of the
+    /// generic optimizer).
+    #[default]
     Lbfgs,
     /// Riemannian steepest descent with Armijo backtracking.
     GradientDescent,
     /// Riemannian trust-region method with a truncated (Steihaug–Toint)
     /// conjugate-gradient inner solver on the exact Riemannian Hessian
     /// ([`Cost::hessian_vector`](crate::Cost::hessian_vector)), preconditioned
-    /// by the cost's preconditioner; see [`TrustRegionParams`]. Default:
-    /// on the coupled problems of the benchmarks it needs 10–40× fewer
-    /// outer iterations than L-BFGS and is faster per solve (see the
-    /// [module docs](super)).
-    #[default]
+    /// by the cost's preconditioner; see [`TrustRegionParams`]. The default
+    /// of the coupled problem ([`CoupleParams::new`](crate::CoupleParams::new)):
+    /// there it needs 10–40× fewer outer iterations than L-BFGS and is
+    /// faster per solve (see the [module docs](super)).
     TrustRegion,
 }
 
@@ -115,7 +116,8 @@ impl Default for LineSearchParams {
 /// [`Params::max_iterations`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
-    /// Method. Default [`Method::TrustRegion`].
+    /// Method. Default [`Method::Lbfgs`] (the coupled problem's
+    /// [`CoupleParams::new`](crate::CoupleParams::new) uses [`Method::TrustRegion`]).
     pub method: Method,
     /// L-BFGS memory (number of stored pairs). Default 10.
     pub memory: usize,
@@ -165,7 +167,7 @@ pub struct Params {
 impl Default for Params {
     fn default() -> Self {
         Self {
-            method: Method::TrustRegion,
+            method: Method::Lbfgs,
             memory: 10,
             transport_memory: false,
             precondition: true,
