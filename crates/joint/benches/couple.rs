@@ -29,6 +29,17 @@
 //! iteration); the machine was never quiet enough for a comparable
 //! criterion number. One preconditioner application per iteration (via
 //! P D in place of P y) was tried and dropped: 278/286 iterations.
+//!
+//! The trust region with the flat, allocation-free inner solver (one
+//! preconditioner application, two projections and one cached-point Hessian
+//! product per inner step) and the retuned inner rule (κ = 0.2, θ = 0.25,
+//! initial radius 3) is now `CoupleParams::new`'s method and what
+//! `couple/*/trust_region` measures: the optimizer alone (`examples/count.rs`,
+//! best of 4 × 10 alternating with L-BFGS on loaded cores) 9.8 ms on random
+//! seed 1 (22 outer, 276 Hessian products, ≈ 34 µs per inner step) and
+//! 11.4 ms on seed 2 (23 / 329), against L-BFGS's 12.3 / 14.2 ms
+//! (`couple/*/lbfgs`, now pinned to `Method::Lbfgs`). Near-isometric
+//! inputs are the exception: 290 ms against L-BFGS's 121–127 ms.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
@@ -61,17 +72,19 @@ fn bench_couple(c: &mut Criterion) {
         ("near_isometric", near_isometric_problem as Maker),
     ] {
         let (shapes, couplings) = make(1);
-        let lbfgs = CoupleParams::new(K);
+        let mut lbfgs = CoupleParams::new(K);
+        lbfgs.optimizer.method = Method::Lbfgs;
         group.bench_function(format!("{name}/lbfgs"), |b| {
             b.iter(|| solve(black_box(&shapes), &couplings, &lbfgs))
         });
         let mut plain = CoupleParams::new(K);
+        plain.optimizer.method = Method::Lbfgs;
         plain.optimizer.precondition = false;
         group.bench_function(format!("{name}/lbfgs_unpreconditioned"), |b| {
             b.iter(|| solve(black_box(&shapes), &couplings, &plain))
         });
-        let mut tr = CoupleParams::new(K);
-        tr.optimizer.method = Method::TrustRegion;
+        // The default of `CoupleParams::new`.
+        let tr = CoupleParams::new(K);
         group.bench_function(format!("{name}/trust_region"), |b| {
             b.iter(|| solve(black_box(&shapes), &couplings, &tr))
         });

@@ -38,15 +38,6 @@ pub(crate) fn axpy(y: &mut Mat<f64>, alpha: f64, x: MatRef<'_, f64>) {
     }
 }
 
-/// $Y \leftarrow \alpha Y$.
-pub(crate) fn scale(y: &mut Mat<f64>, alpha: f64) {
-    for j in 0..y.ncols() {
-        for i in 0..y.nrows() {
-            y[(i, j)] *= alpha;
-        }
-    }
-}
-
 /// $X^\top Y$ as a new matrix.
 pub(crate) fn tmul(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> Mat<f64> {
     let mut out = Mat::zeros(x.ncols(), y.ncols());

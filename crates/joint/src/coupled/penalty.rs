@@ -206,7 +206,14 @@ pub(crate) fn penalty_hessian_cached(
     let PenaltyHessianWork { point, w, dr } = work;
     let PenaltyWork { la, r } = point;
     let k = a.ncols();
-    matmul(dr.as_mut(), Accum::Replace, z.transpose(), la.as_ref(), 1.0, Par::Seq);
+    matmul(
+        dr.as_mut(),
+        Accum::Replace,
+        z.transpose(),
+        la.as_ref(),
+        1.0,
+        Par::Seq,
+    );
     for j in 0..k {
         for i in 0..j {
             let d = dr[(i, j)] + dr[(j, i)];
@@ -221,7 +228,13 @@ pub(crate) fn penalty_hessian_cached(
     matmul(w.as_mut(), Accum::Replace, z, r.as_ref(), 1.0, Par::Seq);
     matmul(w.as_mut(), Accum::Add, a, dr.as_ref(), 1.0, Par::Seq);
     for j in 0..k {
-        for ((o, x), l) in out.as_mut().col_mut(j).iter_mut().zip(w.col_as_slice(j)).zip(evals) {
+        for ((o, x), l) in out
+            .as_mut()
+            .col_mut(j)
+            .iter_mut()
+            .zip(w.col_as_slice(j))
+            .zip(evals)
+        {
             *o = 4.0 * l * x;
         }
     }

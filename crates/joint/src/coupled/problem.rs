@@ -428,7 +428,12 @@ impl Cost for CoupledProblem {
         offsets.push(n);
         assert_eq!(xi.len(), n);
         assert_eq!(out.len(), n);
-        fn view<'v>(v: &'v [f64], offsets: &[usize], x: &[Mat<f64>], s: usize) -> faer::MatRef<'v, f64> {
+        fn view<'v>(
+            v: &'v [f64],
+            offsets: &[usize],
+            x: &[Mat<f64>],
+            s: usize,
+        ) -> faer::MatRef<'v, f64> {
             faer::MatRef::from_column_major_slice(
                 &v[offsets[s]..offsets[s + 1]],
                 x[s].nrows(),
@@ -470,16 +475,40 @@ impl Cost for CoupledProblem {
                         r,
                         c,
                     );
-                    penalty_hessian_cached(self.penalty, ev, a.as_ref(), view(xi, &offsets, x, s), hw, o);
+                    penalty_hessian_cached(
+                        self.penalty,
+                        ev,
+                        a.as_ref(),
+                        view(xi, &offsets, x, s),
+                        hw,
+                        o,
+                    );
                 }
                 if self.mu != 0.0 {
                     use faer::linalg::matmul::matmul;
                     use faer::{Accum, Par};
                     for (e, res) in self.edges.iter().zip(&mut w.residuals) {
                         // Ė V² with Ė = R_s Z_s − R_t Z_t.
-                        let (zs, zt) = (view(xi, &offsets, x, e.source), view(xi, &offsets, x, e.target));
-                        matmul(res.as_mut(), Accum::Replace, e.rows_source.as_ref(), zs, 1.0, Par::Seq);
-                        matmul(res.as_mut(), Accum::Add, e.rows_target.as_ref(), zt, -1.0, Par::Seq);
+                        let (zs, zt) = (
+                            view(xi, &offsets, x, e.source),
+                            view(xi, &offsets, x, e.target),
+                        );
+                        matmul(
+                            res.as_mut(),
+                            Accum::Replace,
+                            e.rows_source.as_ref(),
+                            zs,
+                            1.0,
+                            Par::Seq,
+                        );
+                        matmul(
+                            res.as_mut(),
+                            Accum::Add,
+                            e.rows_target.as_ref(),
+                            zt,
+                            -1.0,
+                            Par::Seq,
+                        );
                         if let Some(v) = &e.v2 {
                             for (j, vj) in v.iter().enumerate() {
                                 for y in res.col_as_slice_mut(j) {

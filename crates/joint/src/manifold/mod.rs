@@ -13,5 +13,5 @@ mod product;
 mod stiefel;
 
 pub use product::StiefelProduct;
+pub(crate) use stiefel::qr_positive;
 pub use stiefel::{ManifoldError, Retraction, Stiefel};
-pub(crate) use stiefel::{qr_positive, sym_tmul};

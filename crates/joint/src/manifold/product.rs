@@ -90,13 +90,6 @@ impl StiefelProduct {
             .collect()
     }
 
-    /// [`StiefelProduct::project`] in place.
-    pub(crate) fn project_in_place(&self, x: &[Mat<f64>], g: &mut [Mat<f64>]) {
-        for (f, (a, g)) in self.factors.iter().zip(x.iter().zip(g.iter_mut())) {
-            f.project_in_place(a.as_ref(), g);
-        }
-    }
-
     /// The product metric $\sum_s \operatorname{tr}(\xi_s^\top \eta_s)$.
     pub fn inner(&self, xi: &[Mat<f64>], eta: &[Mat<f64>]) -> f64 {
         xi.iter()

@@ -159,19 +159,6 @@ impl Stiefel {
         out
     }
 
-    /// [`Stiefel::project`] in place: $G \leftarrow G - A\,\operatorname{sym}(A^\top G)$.
-    pub(crate) fn project_in_place(&self, a: MatRef<'_, f64>, g: &mut Mat<f64>) {
-        let sym = sym_tmul(a, g.as_ref());
-        faer::linalg::matmul::matmul(
-            g.as_mut(),
-            faer::Accum::Add,
-            a,
-            sym.as_ref(),
-            -1.0,
-            faer::Par::Seq,
-        );
-    }
-
     /// The Riemannian metric $\langle\xi,\eta\rangle = \operatorname{tr}(\xi^\top\eta)$.
     pub fn inner(&self, xi: MatRef<'_, f64>, eta: MatRef<'_, f64>) -> f64 {
         inner(xi, eta)
@@ -214,20 +201,6 @@ impl Stiefel {
         }
         Ok(out)
     }
-}
-
-/// $\operatorname{sym}(A^\top G) = (A^\top G + G^\top A)/2$.
-pub(crate) fn sym_tmul(a: MatRef<'_, f64>, g: MatRef<'_, f64>) -> Mat<f64> {
-    let mut m = tmul(a, g);
-    let p = m.nrows();
-    for j in 0..p {
-        for i in 0..j {
-            let s = 0.5 * (m[(i, j)] + m[(j, i)]);
-            m[(i, j)] = s;
-            m[(j, i)] = s;
-        }
-    }
-    m
 }
 
 /// Ratio of the smallest to the largest Cholesky pivot below which

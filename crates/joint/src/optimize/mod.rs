@@ -3,7 +3,7 @@
 //! [`minimize`] runs one of two first-order methods ([`Method`]) on a
 //! [`Cost`](crate::Cost) over a [`StiefelProduct`](crate::manifold::StiefelProduct):
 //!
-//! - **Riemannian L-BFGS** (default, [`Method::Lbfgs`]): the two-loop
+//! - **Riemannian L-BFGS** (the generic default, [`Method::Lbfgs`]): the two-loop
 //!   recursion on the last [`Params::memory`] curvature pairs
 //!   $(s_i, y_i)$, all kept in the current tangent space by vector transport
 //!   by projection; initial Hessian $\gamma I$ with
@@ -15,7 +15,9 @@
 //!   back to steepest descent.
 //! - **Riemannian trust region** ([`Method::TrustRegion`]): truncated CG
 //!   (Steihaug–Toint) on the exact Riemannian Hessian, preconditioned by the
-//!   cost's preconditioner ([`TrustRegionParams`]).
+//!   cost's preconditioner ([`TrustRegionParams`]). The coupled problem's
+//!   default ([`CoupleParams::new`](crate::CoupleParams::new)), see
+//!   *Trust region against L-BFGS* below.
 //! - **Riemannian gradient descent** ([`Method::GradientDescent`]) with
 //!   Armijo backtracking, for comparison. Each iteration reuses twice the
 //!   previous step as the first trial.
@@ -32,7 +34,7 @@
 //! L-BFGS then uses $H_0 = \gamma P$ with $\gamma = \langle s,y\rangle/\langle y, Py\rangle$
 //! ([`Params::precondition`]).
 //!
-//! # Why L-BFGS is the default
+//! # L-BFGS on the coupled problem (the default until the trust region was re-optimized)
 //!
 //! Measured with `benches/couple.rs` and `examples/profile.rs` (coupled
 //! problem, eq. 11, $k = 20$, $k' = 40$, $l = 40$, 2 shared, loaded cores,
@@ -181,13 +183,14 @@
 //! same objectives and ratios to all printed digits. The 10 ms target is
 //! still not met: it needs ≈ 49 µs per iteration at 203 iterations.
 
-//! # Trust region against L-BFGS (why L-BFGS stays the default)
+//! # Trust region against L-BFGS (why the trust region is the coupled problem's default)
+//!
+//! ## Before (the trust region not yet optimized)
 //!
 //! `examples/methods.rs` and `examples/pair.rs`, best of 3 on 2 loaded
 //! shared cores (timings ±30 %), after the CholQR2 retraction
 //! ([`Retraction::Qr`](crate::manifold::Retraction::Qr)) but *before* the
-//! allocation-free line-search loop (L-BFGS is now 2.5–4× faster per
-//! iteration, see above; the trust region is unchanged):
+//! allocation-free line-search loop:
 //!
 //! | problem ($k=20$, $k'=40$) | L-BFGS (preconditioned) | trust region (preconditioned) |
 //! |---|---|---|
@@ -196,17 +199,71 @@
 //! | cat-reference ↔ cat-01, 40 points | 868 it, 0.22 s | 21 it, 2326 products, 0.21 s |
 //! | cat-reference ↔ lion-reference, 55 markers | 746 it, 0.18 s | 18 it, 1115 products, 0.10 s |
 //!
-//! The trust region needs 10–40× fewer outer iterations and reaches a
-//! slightly lower objective, but one inner step (Hessian product ≈ 22 µs,
-//! preconditioner ≈ 30 µs, two projections) costs about as much as an
-//! L-BFGS iteration, and on nearly degenerate spectra the Hessian has
-//! eigenvalues down to $(\tilde\lambda_i-\tilde\lambda_j)^2 \sim 10^{-9}$
-//! (rotations inside a split eigenspace that the noisy coupling barely
-//! pins), so the inner CG runs hundreds of steps per outer iteration. Both
-//! reach the same coupled bases (off/diagonal ratios equal to 3 digits).
-//! Neither meets 10 ms on the random problem; unpreconditioned L-BFGS
-//! (405–804 it, 48–87 ms) is the better choice on near-isometric inputs
-//! (1325 it, 145 ms, seed 1).
+//! ## Now
+//!
+//! The inner step is brought to the standard of the L-BFGS loop: flat
+//! tangent vectors and no allocation in the truncated CG, the SIMD kernels
+//! (the updates of $\eta$ and $H\eta$ each fused with the inner product of
+//! the model $m(\eta) - f = \langle g,\eta\rangle + \tfrac12\langle\eta,
+//! H\eta\rangle$), **one** preconditioner application per inner step
+//! ([`Cost::precondition_flat`](crate::Cost::precondition_flat), one
+//! right-hand side; $r$ is tangent, so $z = \Pi P r$ needs one projection),
+//! and a flat Hessian product
+//! ([`Cost::hessian_vector_flat`](crate::Cost::hessian_vector_flat)) that
+//! caches $\Lambda_s A_s$ and the penalty residual
+//! $R_s = \operatorname{sym}(A_s^\top\Lambda_s A_s) - \Lambda_{s,k}$ of the
+//! point for every product of an outer iteration:
+//! $\nabla^2 p(A)\,Z = 4\Lambda(ZR + A\dot M)$ with
+//! $\dot M = Z^\top\Lambda A + A^\top\Lambda Z$, three $k'\times k\times k$
+//! products per shape. The term $-\xi\operatorname{sym}(X^\top\nabla f)$
+//! uses the $k\times k$ symmetric part formed once per accepted point. One
+//! inner step: 46 µs before, ≈ 34 µs now (Hessian product, $P$ ≈ 11 µs,
+//! two projections ≈ 4.6 µs each, the vector updates). Same counts
+//! (474/853 products on random seeds 1/2 at the old inner rule), optimizer
+//! alone 22.6 → 17.3 ms and 39.2 → 30.7 ms.
+//!
+//! The inner rule: with $\lVert r_0\rVert \lesssim 10^{-1}$ the old
+//! $\theta = 1$ asked every inner solve for $\lVert r\rVert \le
+//! \lVert r_0\rVert^2$, and $\kappa$ never mattered. Hessian products
+//! (random seeds 1/2) at radius factor 1: $\theta = 2$: 765/1316;
+//! $\theta = 1$: 474/853; $\kappa = 0.1$, $\theta = 0.5$: 395/512;
+//! $\kappa = 0.1$, $\theta = 0$: 302/416; $\kappa = 0.5$, $\theta = 0.25$:
+//! 257/454 (36 outer). The initial radius factor changes the counts by
+//! ±20 % without a trend (1/2/3/10/100). Kept $\kappa = 0.2$,
+//! $\theta = 0.25$, radius factor 3: 276/329 products, 22/23 outer, and on
+//! the real pairs 1073/625 products (27/19 outer) against 1159/514 at
+//! $\kappa = 0.1$, $\theta = 0$. Capping the inner iterations at
+//! 30/60/120 makes the near-isometric runs worse (0.65–1.15 s).
+//!
+//! | optimizer only (`examples/count.rs`), best of 4 × 10, alternating | outer / products | ms per solve |
+//! |---|---|---|
+//! | L-BFGS, random seed 1 | 203 it | 12.3 |
+//! | trust region, random seed 1 | 22 / 276 | **9.8** |
+//! | L-BFGS, random seed 2 | 242 it | 14.2 |
+//! | trust region, random seed 2 | 23 / 329 | 11.4 |
+//!
+//! | full `couple` (`examples/profile.rs`), best of 7, loaded | L-BFGS | trust region |
+//! |---|---|---|
+//! | cat-reference ↔ cat-01, 40 points | 857 it, 56 ms | 27 it, 1073 products, 37 ms |
+//! | cat ↔ lion, 55 markers | 826 it, 76 ms | 19 it, 625 products, 30 ms |
+//! | near-isometric, seeds 1/2 | 1903 / 2000 (budget) it, 121–127 ms | 48/71 it, 8640/8437 products, 288–303 ms |
+//!
+//! Objectives agree to 7 digits on the random problems (seed 1
+//! 0.318594406, seed 2 0.372582248) and the off/diagonal ratios to all four
+//! printed digits on every problem (random 0.0779/0.0754, 0.0666/0.0783;
+//! near-isometric 0.0035/0.0035; cat-01 0.0238/0.0220; lion
+//! 0.0352/0.0356); the trust region ends at a slightly lower objective on
+//! the near-isometric inputs, where L-BFGS exhausts its budget on seed 2.
+//! So the trust region is the coupled problem's default
+//! ([`CoupleParams::new`](crate::CoupleParams::new)): 1.25× faster on the
+//! random problem (the 10 ms target is met by the optimizer alone on seed 1,
+//! not on seed 2) and 1.5–2.5× on the real pairs. It loses on nearly
+//! degenerate spectra (2.3×): the Hessian has eigenvalues down to
+//! $(\tilde\lambda_i-\tilde\lambda_j)^2 \sim 10^{-9}$ (rotations inside a
+//! split eigenspace that the noisy coupling barely pins), so the inner CG
+//! runs 120–180 steps per outer iteration; there L-BFGS
+//! ([`Method::Lbfgs`]) is the faster choice. The generic optimizer's default
+//! stays L-BFGS (a cost without an exact Hessian gets a forward difference).
 
 mod error;
 mod flat;
