@@ -40,6 +40,9 @@
 //! 11.4 ms on seed 2 (23 / 329), against L-BFGS's 12.3 / 14.2 ms
 //! (`couple/*/lbfgs`, now pinned to `Method::Lbfgs`). Near-isometric
 //! inputs are the exception: 290 ms against L-BFGS's 121–127 ms.
+//! Criterion (full `couple`, setup and diagnostics included, loaded cores,
+//! run back to back): `couple/random/trust_region` 11.0–12.1 ms (median
+//! 11.6), `couple/random/lbfgs` 13.2–14.2 ms (median 13.6).
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;
