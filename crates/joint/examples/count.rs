@@ -14,9 +14,9 @@ use std::cell::Cell;
 use std::time::Instant;
 
 use cqhb_joint::optimize::{OptimizeError, minimize};
-use cqhb_joint::{Cost, CoupleParams, CoupledProblem, Coupling, ShapeSpectrum};
+use cqhb_joint::{Cost, CoupleParams, CoupledProblem};
 use faer::Mat;
-use problems::{K, near_isometric_problem, random_problem};
+use problems::K;
 
 /// A cost that counts the calls of the one it wraps.
 struct Counting<'a> {
@@ -69,30 +69,8 @@ fn main() {
         Ok("lbfgs") => params.optimizer.method = cqhb_joint::optimize::Method::Lbfgs,
         _ => {}
     }
-    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
-    if let Some(v) = env("CQHB_KAPPA") {
-        params.optimizer.trust_region.kappa = v;
-    }
-    if let Some(v) = env("CQHB_THETA") {
-        params.optimizer.trust_region.theta = v;
-    }
-    if let Some(v) = env("CQHB_RADIUS") {
-        params.optimizer.trust_region.initial_radius_factor = v;
-    }
-    if let Some(v) = env("CQHB_MAX_INNER") {
-        params.optimizer.trust_region.max_inner = v as usize;
-    }
-    let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
-    for seed in 1..=2 {
-        let (s, c) = random_problem(seed);
-        cases.push((format!("random/{seed}"), s, c));
-    }
-    if std::env::var_os("CQHB_NEAR_ISO").is_some() {
-        for seed in 1..=2 {
-            let (s, c) = near_isometric_problem(seed);
-            cases.push((format!("near_iso/{seed}"), s, c));
-        }
-    }
+    problems::trust_region_from_env(&mut params);
+    let cases = problems::named_cases(std::env::var_os("CQHB_NEAR_ISO").is_some());
     for (name, shapes, couplings) in &cases {
         let problem = CoupledProblem::new(
             shapes,

@@ -20,7 +20,7 @@ use cqhb_joint::{
 };
 use cqhb_mesh::synthetic::Rng;
 use faer::Mat;
-use problems::{K, KP, gaussian, near_isometric_problem, random_problem};
+use problems::{K, KP, gaussian, random_problem};
 
 const REPEATS: usize = 7;
 
@@ -103,29 +103,8 @@ fn main() {
         params.optimizer.gradient_rel_tolerance = t;
     }
     // The trust region's inner stopping rule and initial radius.
-    if let Some(v) = env("CQHB_KAPPA") {
-        params.optimizer.trust_region.kappa = v;
-    }
-    if let Some(v) = env("CQHB_THETA") {
-        params.optimizer.trust_region.theta = v;
-    }
-    if let Some(v) = env("CQHB_RADIUS") {
-        params.optimizer.trust_region.initial_radius_factor = v;
-    }
-    if let Some(v) = env("CQHB_MAX_INNER") {
-        params.optimizer.trust_region.max_inner = v as usize;
-    }
-    let mut cases: Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> = Vec::new();
-    for seed in 1..=2 {
-        let (s, c) = random_problem(seed);
-        cases.push((format!("random/{seed}"), s, c));
-    }
-    if std::env::var_os("CQHB_SKIP_NEAR").is_none() {
-        for seed in 1..=2 {
-            let (s, c) = near_isometric_problem(seed);
-            cases.push((format!("near_iso/{seed}"), s, c));
-        }
-    }
+    problems::trust_region_from_env(&mut params);
+    let mut cases = problems::named_cases(std::env::var_os("CQHB_SKIP_NEAR").is_none());
     if std::env::var_os("CQHB_SKIP_REAL").is_none() {
         cases.extend(real_problems());
     }

@@ -2,7 +2,7 @@
 //! `examples/methods.rs`): k = 20, k' = 40, l = 40.
 #![allow(dead_code)]
 
-use cqhb_joint::{Coupling, ShapeSpectrum};
+use cqhb_joint::{CoupleParams, Coupling, ShapeSpectrum};
 use cqhb_mesh::synthetic::Rng;
 use faer::Mat;
 
@@ -97,4 +97,41 @@ pub fn four_shape_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
         .map(|&(s, t)| Coupling::new(s, t, rows[s].clone(), rows[t].clone()))
         .collect();
     (shapes, couplings)
+}
+
+/// The trust region's inner stopping rule, initial radius and inner cap
+/// from `CQHB_KAPPA`, `CQHB_THETA`, `CQHB_RADIUS` and `CQHB_MAX_INNER`
+/// (the examples' tuning knobs; unset variables leave the defaults).
+pub fn trust_region_from_env(params: &mut CoupleParams) {
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
+    let tr = &mut params.optimizer.trust_region;
+    if let Some(v) = env("CQHB_KAPPA") {
+        tr.kappa = v;
+    }
+    if let Some(v) = env("CQHB_THETA") {
+        tr.theta = v;
+    }
+    if let Some(v) = env("CQHB_RADIUS") {
+        tr.initial_radius_factor = v;
+    }
+    if let Some(v) = env("CQHB_MAX_INNER") {
+        tr.max_inner = v as usize;
+    }
+}
+
+/// The random problems of seeds 1 and 2, then (when `near` is set) the
+/// near-isometric ones, named `random/SEED` and `near_iso/SEED`.
+pub fn named_cases(near: bool) -> Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> {
+    let mut cases = Vec::new();
+    for seed in 1..=2 {
+        let (s, c) = random_problem(seed);
+        cases.push((format!("random/{seed}"), s, c));
+    }
+    if near {
+        for seed in 1..=2 {
+            let (s, c) = near_isometric_problem(seed);
+            cases.push((format!("near_iso/{seed}"), s, c));
+        }
+    }
+    cases
 }
