@@ -12,26 +12,10 @@
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 
 use cqhb_joint::{CoupleParams, Coupling, JointError, ShapeSpectrum, couple};
-use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
-use cqhb_laplacian::{Mass, assemble};
+#[path = "../benches/problems/mod.rs"]
+mod problems;
 
-fn eigs(path: &std::path::Path, k: usize) -> cqhb_lanczos::Eigen {
-    let mesh = cqhb_mesh::read_path(path, None).unwrap();
-    let (lap, _) = assemble(&mesh, &cqhb_laplacian::Params::default()).unwrap();
-    let mass = match &lap.mass {
-        Mass::Diagonal(d) => MassMatrix::Diagonal(d),
-        Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
-    };
-    let pencil = Pencil::new(lap.stiffness.as_ref(), mass).unwrap();
-    solve(
-        &pencil,
-        &Params {
-            k,
-            ..Params::default()
-        },
-    )
-    .unwrap()
-}
+use problems::eigs;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -20,7 +20,7 @@ use cqhb_joint::{
 };
 use cqhb_mesh::synthetic::Rng;
 use faer::Mat;
-use problems::{K, KP, gaussian, random_problem};
+use problems::{K, KP, eigs, gaussian, random_problem};
 
 const REPEATS: usize = 7;
 
@@ -30,26 +30,6 @@ fn run(shapes: &[ShapeSpectrum], couplings: &[Coupling], params: &CoupleParams) 
         Err(JointError::NotConverged { info, .. }) => *info,
         Err(e) => panic!("{e}"),
     }
-}
-
-fn eigs(path: &std::path::Path, k: usize) -> cqhb_lanczos::Eigen {
-    use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
-    use cqhb_laplacian::{Mass, assemble};
-    let mesh = cqhb_mesh::read_path(path, None).unwrap();
-    let (lap, _) = assemble(&mesh, &cqhb_laplacian::Params::default()).unwrap();
-    let mass = match &lap.mass {
-        Mass::Diagonal(d) => MassMatrix::Diagonal(d),
-        Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
-    };
-    let pencil = Pencil::new(lap.stiffness.as_ref(), mass).unwrap();
-    solve(
-        &pencil,
-        &Params {
-            k,
-            ..Params::default()
-        },
-    )
-    .unwrap()
 }
 
 fn real_problems() -> Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> {

@@ -10,32 +10,12 @@
 
 #![allow(clippy::unwrap_used, clippy::print_stderr)] // Tests may unwrap and report.
 
-use std::path::Path;
-
 use cqhb_joint::{CoupleInfo, CoupleParams, Coupling, JointError, ShapeSpectrum, couple};
-use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
-use cqhb_laplacian::{Mass, assemble};
+#[path = "../benches/problems/mod.rs"]
+mod problems;
 
 const K: usize = 20;
 const K_PRIME: usize = 40;
-
-fn eigs(path: &Path) -> cqhb_lanczos::Eigen {
-    let mesh = cqhb_mesh::read_path(path, None).unwrap();
-    let (lap, _) = assemble(&mesh, &cqhb_laplacian::Params::default()).unwrap();
-    let mass = match &lap.mass {
-        Mass::Diagonal(d) => MassMatrix::Diagonal(d),
-        Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
-    };
-    let pencil = Pencil::new(lap.stiffness.as_ref(), mass).unwrap();
-    solve(
-        &pencil,
-        &Params {
-            k: K_PRIME,
-            ..Params::default()
-        },
-    )
-    .unwrap()
-}
 
 fn run(a: &cqhb_lanczos::Eigen, b: &cqhb_lanczos::Eigen, pa: &[usize], pb: &[usize]) -> CoupleInfo {
     let shapes = [
@@ -70,8 +50,8 @@ fn report(name: &str, info: &CoupleInfo) {
 #[test]
 fn cat_poses_couple_near_isometrically() {
     let data = cqhb_testdata::data_or_skip!();
-    let a = eigs(&data.join("cat-lion/cat-reference.obj"));
-    let b = eigs(&data.join("cat-lion/cat-01.obj"));
+    let a = problems::eigs(&data.join("cat-lion/cat-reference.obj"), K_PRIME);
+    let b = problems::eigs(&data.join("cat-lion/cat-01.obj"), K_PRIME);
     let n = a.vectors.nrows();
     assert_eq!(n, b.vectors.nrows());
     let idx: Vec<usize> = (0..40).map(|i| i * n / 40).collect();
@@ -95,8 +75,8 @@ fn cat_and_lion_couple_by_markers() {
     let (pa, pb): (Vec<usize>, Vec<usize>) =
         pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip();
     assert_eq!(pa.len(), 55);
-    let a = eigs(&data.join("cat-lion/cat-reference.obj"));
-    let b = eigs(&data.join("cat-lion/lion-reference.obj"));
+    let a = problems::eigs(&data.join("cat-lion/cat-reference.obj"), K_PRIME);
+    let b = problems::eigs(&data.join("cat-lion/lion-reference.obj"), K_PRIME);
     let info = run(&a, &b, &pa, &pb);
     report("cat-reference ↔ lion-reference (55 markers)", &info);
     assert!(

@@ -1,5 +1,6 @@
-//! The synthetic coupled problems of `benches/couple.rs` (shared with
-//! `examples/methods.rs`): k = 20, k' = 40, l = 40.
+//! The synthetic coupled problems of `benches/couple.rs` (shared with the
+//! examples): k = 20, k' = 40, l = 40; and the mesh → eigenbasis set-up of
+//! the real-data examples and `tests/real_data.rs`.
 #![allow(dead_code)]
 
 use cqhb_joint::{CoupleParams, Coupling, ShapeSpectrum};
@@ -134,4 +135,27 @@ pub fn named_cases(near: bool) -> Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>
         }
     }
     cases
+}
+
+/// The `k` smallest eigenpairs of a mesh file's Laplacian (default
+/// assembly and solver parameters): the real-data set-up of the examples
+/// and `tests/real_data.rs`.
+pub fn eigs(path: &std::path::Path, k: usize) -> cqhb_lanczos::Eigen {
+    use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
+    use cqhb_laplacian::{Mass, assemble};
+    let mesh = cqhb_mesh::read_path(path, None).unwrap();
+    let (lap, _) = assemble(&mesh, &cqhb_laplacian::Params::default()).unwrap();
+    let mass = match &lap.mass {
+        Mass::Diagonal(d) => MassMatrix::Diagonal(d),
+        Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
+    };
+    let pencil = Pencil::new(lap.stiffness.as_ref(), mass).unwrap();
+    solve(
+        &pencil,
+        &Params {
+            k,
+            ..Params::default()
+        },
+    )
+    .unwrap()
 }
