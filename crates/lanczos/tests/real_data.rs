@@ -63,3 +63,37 @@ fn decimated_knight_agrees_with_dense() {
         );
     }
 }
+
+/// Against an independent eigensolver: scipy's `eigsh` (ARPACK + SuperLU)
+/// on the same W and D of `tosca-iso/cat0.off`, stored in
+/// `fixtures/reference/cat0-k50-scipy.txt`; agreement to 1e-8 relative
+/// (relative to λ₁ for the zero eigenvalue).
+#[test]
+fn cat0_agrees_with_scipy_to_1e8() {
+    let data = cqhb_testdata::data_or_skip!();
+    let path = data.join("tosca-iso/cat0.off");
+    if !path.exists() {
+        eprintln!("skipping: tosca-iso/cat0.off is not in the data folder");
+        return;
+    }
+    let reference: Vec<f64> = std::fs::read_to_string(
+        cqhb_testdata::workspace_root().join("fixtures/reference/cat0-k50-scipy.txt"),
+    )
+    .unwrap()
+    .lines()
+    .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+    .map(|l| l.trim().parse().unwrap())
+    .collect();
+    assert_eq!(reference.len(), 50);
+    let mesh = cqhb_mesh::io::read_path(&path, None).unwrap();
+    let lap = common::laplacian(&mesh);
+    let p = common::pencil(&lap);
+    let eig = solve(&p, &lanczos(50)).unwrap();
+    for (j, (ours, theirs)) in eig.values.iter().zip(&reference).enumerate() {
+        let scale = theirs.abs().max(reference[1]);
+        assert!(
+            (ours - theirs).abs() <= 1e-8 * scale,
+            "pair {j}: {ours} vs scipy {theirs}"
+        );
+    }
+}
