@@ -103,16 +103,7 @@ fn bench_couple(c: &mut Criterion) {
 fn bench_parts(c: &mut Criterion) {
     let (shapes, couplings) = random_problem(2);
     let p = CoupleParams::new(K);
-    let problem = CoupledProblem::new(
-        &shapes,
-        &couplings,
-        K,
-        p.mu,
-        p.penalty,
-        p.eigenvalue_scaling,
-        p.coupling_scaling,
-    )
-    .unwrap();
+    let problem = CoupledProblem::with_params(&shapes, &couplings, &p).unwrap();
     let mut rng = Rng::new(3);
     let x: Vec<Mat<f64>> = (0..2)
         .map(|_| gaussian(&mut rng, KP, K).qr().compute_thin_Q())

@@ -72,16 +72,7 @@ fn main() {
     problems::trust_region_from_env(&mut params);
     let cases = problems::named_cases(std::env::var_os("CQHB_NEAR_ISO").is_some());
     for (name, shapes, couplings) in &cases {
-        let problem = CoupledProblem::new(
-            shapes,
-            couplings,
-            K,
-            params.mu,
-            params.penalty,
-            params.eigenvalue_scaling,
-            params.coupling_scaling,
-        )
-        .unwrap();
+        let problem = CoupledProblem::with_params(shapes, couplings, &params).unwrap();
         let x0 = cqhb_joint::init::sign_init(shapes, couplings, K, Some(1e-3));
         let mut best = f64::INFINITY;
         let mut last = None;

@@ -41,14 +41,7 @@ fn real_problems() -> Vec<(String, Vec<ShapeSpectrum>, Vec<Coupling>)> {
     let lion = eigs(&data.join("cat-lion/lion-reference.obj"), KP);
     let n = cat.vectors.nrows();
     let idx: Vec<usize> = (0..40).map(|i| i * n / 40).collect();
-    let pairs = cqhb_mesh::corr::read_pairs(
-        data.join(cqhb_testdata::corres::CAT_LION_MARKERS),
-        cqhb_mesh::corr::IndexBase::Zero,
-        [None, None],
-    )
-    .unwrap();
-    let (pa, pb): (Vec<usize>, Vec<usize>) =
-        pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip();
+    let (pa, pb) = problems::cat_lion_markers(&data);
     let make = |a: &cqhb_lanczos::Eigen, b: &cqhb_lanczos::Eigen, pa: &[usize], pb: &[usize]| {
         let shapes = vec![
             ShapeSpectrum::new(a.values.clone()),
@@ -124,16 +117,7 @@ fn main() {
     // Building blocks.
     let (shapes, couplings) = random_problem(2);
     let p = CoupleParams::new(K);
-    let problem = CoupledProblem::new(
-        &shapes,
-        &couplings,
-        K,
-        p.mu,
-        p.penalty,
-        p.eigenvalue_scaling,
-        p.coupling_scaling,
-    )
-    .unwrap();
+    let problem = CoupledProblem::with_params(&shapes, &couplings, &p).unwrap();
     let time = |label: &str, f: &mut dyn FnMut()| {
         let n = if label.starts_with("problem") {
             20
@@ -151,18 +135,7 @@ fn main() {
         println!("{label:>28}: {:7.2} us", best * 1e6);
     };
     time("problem setup (CoupledProblem::new)", &mut || {
-        std::hint::black_box(
-            CoupledProblem::new(
-                &shapes,
-                &couplings,
-                K,
-                p.mu,
-                p.penalty,
-                p.eigenvalue_scaling,
-                p.coupling_scaling,
-            )
-            .unwrap(),
-        );
+        std::hint::black_box(CoupledProblem::with_params(&shapes, &couplings, &p).unwrap());
     });
     let mut rng = Rng::new(3);
     let x: Vec<Mat<f64>> = (0..2)

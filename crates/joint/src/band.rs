@@ -36,15 +36,7 @@ pub fn couple_bands(
             "band_size must be positive and divide k",
         ));
     }
-    crate::coupled::CoupledProblem::new(
-        shapes,
-        couplings,
-        k,
-        params.mu,
-        params.penalty,
-        params.eigenvalue_scaling,
-        params.coupling_scaling,
-    )?;
+    crate::coupled::CoupledProblem::with_params(shapes, couplings, params)?;
     let mut x: Vec<Mat<f64>> = shapes.iter().map(|s| Mat::zeros(s.k_prime(), k)).collect();
     let mut infos = Vec::with_capacity(k / band_size);
     let mut band_params = *params;

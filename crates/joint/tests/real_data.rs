@@ -66,14 +66,7 @@ fn cat_poses_couple_near_isometrically() {
 #[test]
 fn cat_and_lion_couple_by_markers() {
     let data = cqhb_testdata::data_or_skip!();
-    let pairs = cqhb_mesh::corr::read_pairs(
-        data.join(cqhb_testdata::corres::CAT_LION_MARKERS),
-        cqhb_mesh::corr::IndexBase::Zero,
-        [None, None],
-    )
-    .unwrap();
-    let (pa, pb): (Vec<usize>, Vec<usize>) =
-        pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip();
+    let (pa, pb) = problems::cat_lion_markers(&data);
     assert_eq!(pa.len(), 55);
     let a = problems::eigs(&data.join("cat-lion/cat-reference.obj"), K_PRIME);
     let b = problems::eigs(&data.join("cat-lion/lion-reference.obj"), K_PRIME);

@@ -159,3 +159,15 @@ pub fn eigs(path: &std::path::Path, k: usize) -> cqhb_lanczos::Eigen {
     )
     .unwrap()
 }
+
+/// The 55 cat ↔ lion marker pairs of the shared data (0-based), split into
+/// the cat's and the lion's vertex lists.
+pub fn cat_lion_markers(data: &std::path::Path) -> (Vec<usize>, Vec<usize>) {
+    let pairs = cqhb_mesh::corr::read_pairs(
+        data.join(cqhb_testdata::corres::CAT_LION_MARKERS),
+        cqhb_mesh::corr::IndexBase::Zero,
+        [None, None],
+    )
+    .unwrap();
+    pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip()
+}

@@ -133,7 +133,7 @@ pub fn couple(
     couplings: &[Coupling],
     params: &CoupleParams,
 ) -> Result<(Vec<Mat<f64>>, CoupleInfo), JointError> {
-    let problem = build(shapes, couplings, params)?;
+    let problem = CoupledProblem::with_params(shapes, couplings, params)?;
     let x0 = initial_point(shapes, couplings, params)?;
     run(&problem, shapes, couplings, params, x0)
 }
@@ -150,7 +150,7 @@ pub fn couple_from(
     params: &CoupleParams,
     x0: Vec<Mat<f64>>,
 ) -> Result<(Vec<Mat<f64>>, CoupleInfo), JointError> {
-    let problem = build(shapes, couplings, params)?;
+    let problem = CoupledProblem::with_params(shapes, couplings, params)?;
     if let Err(e) = problem.manifold().check_point(&x0) {
         return Err(JointError::BadStart {
             expected: shapes.len(),
@@ -160,20 +160,28 @@ pub fn couple_from(
     run(&problem, shapes, couplings, params, x0)
 }
 
-fn build(
-    shapes: &[ShapeSpectrum],
-    couplings: &[Coupling],
-    params: &CoupleParams,
-) -> Result<CoupledProblem, JointError> {
-    CoupledProblem::new(
-        shapes,
-        couplings,
-        params.k,
-        params.mu,
-        params.penalty,
-        params.eigenvalue_scaling,
-        params.coupling_scaling,
-    )
+impl CoupledProblem {
+    /// [`CoupledProblem::new`] with the `k`, `mu`, penalty and scalings of
+    /// `params` (what [`couple`] optimizes).
+    ///
+    /// # Errors
+    ///
+    /// As [`CoupledProblem::new`].
+    pub fn with_params(
+        shapes: &[ShapeSpectrum],
+        couplings: &[Coupling],
+        params: &CoupleParams,
+    ) -> Result<Self, JointError> {
+        CoupledProblem::new(
+            shapes,
+            couplings,
+            params.k,
+            params.mu,
+            params.penalty,
+            params.eigenvalue_scaling,
+            params.coupling_scaling,
+        )
+    }
 }
 
 /// The starting point chosen by `params.init` (input already validated).
