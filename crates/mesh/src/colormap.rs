@@ -151,29 +151,37 @@ pub fn map_scalars(values: &[f64], map: Colormap, range: Option<(f64, f64)>) -> 
         lo.is_finite() && hi.is_finite(),
         "colour map range ({lo}, {hi}) must be finite"
     );
-    let width = hi - lo;
     values
         .iter()
         .map(|&v| {
             if v.is_nan() {
                 return NAN_COLOR;
             }
-            let t = if width == 0.0 {
-                match v.partial_cmp(&lo) {
-                    Some(std::cmp::Ordering::Less) => 0.0,
-                    Some(std::cmp::Ordering::Greater) => 1.0,
-                    _ => 0.5,
-                }
-            } else if v.is_infinite() {
-                // (±∞ − lo) / width would be ±∞ anyway; spelled out so that a
-                // reversed range maps +∞ to the same end as large values.
-                if (v > 0.0) == (width > 0.0) { 1.0 } else { 0.0 }
-            } else {
-                (v - lo) / width
-            };
-            map.eval(t)
+            map.eval(normalize(v, lo, hi - lo))
         })
         .collect()
+}
+
+/// The position of `v` in the colour range starting at `lo` of signed
+/// `width` (`hi − lo`): `(v − lo) / width`, not clamped; a degenerate range
+/// (`width` = 0) gives 0, ½ or 1 for values below, at or above `lo`; `±∞`
+/// the end of the range it points to (a reversed range maps +∞ to the same
+/// end as large values); NaN stays NaN. The rule of [`map_scalars`], shared
+/// with the renderer's per-pixel interpolation.
+pub fn normalize(v: f64, lo: f64, width: f64) -> f64 {
+    if v.is_nan() {
+        f64::NAN
+    } else if width == 0.0 {
+        match v.partial_cmp(&lo) {
+            Some(std::cmp::Ordering::Less) => 0.0,
+            Some(std::cmp::Ordering::Greater) => 1.0,
+            _ => 0.5,
+        }
+    } else if v.is_infinite() {
+        if (v > 0.0) == (width > 0.0) { 1.0 } else { 0.0 }
+    } else {
+        (v - lo) / width
+    }
 }
 
 /// Converts an sRGB-encoded colour (what [`map_scalars`] returns) to linear

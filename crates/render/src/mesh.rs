@@ -434,19 +434,8 @@ fn normalized(values: &[f64], map: Colormap, range: Option<(f64, f64)>) -> Vec<f
     values
         .iter()
         .map(|&v| {
-            let t = if v.is_nan() {
-                f64::NAN
-            } else if width == 0.0 {
-                match v.partial_cmp(&lo) {
-                    Some(std::cmp::Ordering::Less) => 0.0,
-                    Some(std::cmp::Ordering::Greater) => 1.0,
-                    _ => 0.5,
-                }
-            } else if v.is_infinite() {
-                if (v > 0.0) == (width > 0.0) { 1.0 } else { 0.0 }
-            } else {
-                ((v - lo) / width).clamp(0.0, 1.0)
-            };
+            // NaN stays NaN through the clamp.
+            let t = cqhb_mesh::colormap::normalize(v, lo, width).clamp(0.0, 1.0);
             t as f32
         })
         .collect()
