@@ -248,10 +248,13 @@ pub(crate) fn scale(y: &mut [f64], alpha: f64) {
 /// `y.len()`$/r$, $n$ = `x.len()`$/r$.
 ///
 /// Register-blocked for small shapes (the $40\times 40$ cores of the
-/// preconditioner): sixteen rows of up to two right-hand sides stay in
-/// registers for a whole pass over the columns of $A$, so $A$ is read once
-/// per pair of right-hand sides and every load feeds one or two fused
-/// multiply-adds.
+/// preconditioner): up to twelve SIMD vectors of rows (48 rows at AVX2
+/// width) of one right-hand side, or six of a pair, stay in registers for
+/// a whole pass over the columns of $A$, so $A$ is read once per pair of
+/// right-hand sides and each column issues that many independent fused
+/// multiply-adds. The earlier kernel kept sixteen rows and finished the
+/// rest one vector at a time, a chain of $n$ dependent multiply-adds that
+/// made the $40\times 40$ product latency-bound (three times slower).
 ///
 /// # Panics
 ///
@@ -283,54 +286,65 @@ struct Block<'a, const R: usize> {
     m: usize,
 }
 
+/// Rows `r0..r0 + V·lanes` of $Y \mathrel{+}= AX$ for `R` right-hand sides,
+/// all `V·R` accumulators in registers for the whole pass over the columns.
+#[inline(always)]
+fn row_block<S: Simd, const R: usize, const V: usize>(
+    simd: S,
+    a: &[f64],
+    x: &[f64],
+    y: &mut [f64],
+    m: usize,
+    r0: usize,
+) {
+    let n = a.len() / m;
+    let lanes = size_of::<S::f64s>() / size_of::<f64>();
+    let mut acc = [[simd.splat_f64s(0.0); V]; R];
+    for (col, b) in a.chunks_exact(m).zip(0..n) {
+        let av = S::as_simd_f64s(&col[r0..r0 + V * lanes]).0;
+        for (c, acc) in acc.iter_mut().enumerate() {
+            let w = simd.splat_f64s(x[c * n + b]);
+            for (acc, av) in acc.iter_mut().zip(av) {
+                *acc = simd.mul_add_f64s(*av, w, *acc);
+            }
+        }
+    }
+    for (c, acc) in acc.iter().enumerate() {
+        let yv = S::as_mut_simd_f64s(&mut y[c * m + r0..c * m + r0 + V * lanes]).0;
+        for (y, acc) in yv.iter_mut().zip(acc) {
+            *y = simd.add_f64s(*y, *acc);
+        }
+    }
+}
+
 impl<const R: usize> WithSimd for Block<'_, R> {
     type Output = ();
     #[inline(always)]
     fn with_simd<S: Simd>(self, simd: S) {
-        const V: usize = 4;
         let Block { a, x, y, m } = self;
         if m == 0 {
             return;
         }
-        let n = a.len() / m;
         let lanes = size_of::<S::f64s>() / size_of::<f64>();
+        // Twelve accumulators per pass (of sixteen AVX2 registers), split
+        // over the right-hand sides.
+        let max_vectors = 12 / R;
         let mut r0 = 0;
-        // Full blocks of V vectors.
-        while r0 + V * lanes <= m {
-            let mut acc = [[simd.splat_f64s(0.0); V]; R];
-            for (col, b) in a.chunks_exact(m).zip(0..n) {
-                let av = S::as_simd_f64s(&col[r0..r0 + V * lanes]).0;
-                for (c, acc) in acc.iter_mut().enumerate() {
-                    let w = simd.splat_f64s(x[c * n + b]);
-                    for (acc, av) in acc.iter_mut().zip(av) {
-                        *acc = simd.mul_add_f64s(*av, w, *acc);
-                    }
-                }
-            }
-            for (c, acc) in acc.iter().enumerate() {
-                let yv = S::as_mut_simd_f64s(&mut y[c * m + r0..c * m + r0 + V * lanes]).0;
-                for (y, acc) in yv.iter_mut().zip(acc) {
-                    *y = simd.add_f64s(*y, *acc);
-                }
-            }
-            r0 += V * lanes;
-        }
-        // Remaining whole vectors, one at a time.
         while r0 + lanes <= m {
-            let mut acc = [simd.splat_f64s(0.0); R];
-            for (col, b) in a.chunks_exact(m).zip(0..n) {
-                let av = S::as_simd_f64s(&col[r0..r0 + lanes]).0[0];
-                for (c, acc) in acc.iter_mut().enumerate() {
-                    *acc = simd.mul_add_f64s(av, simd.splat_f64s(x[c * n + b]), *acc);
-                }
+            let v = ((m - r0) / lanes).min(max_vectors);
+            macro_rules! block {
+                ($($n:literal)*) => {
+                    match v {
+                        $($n => row_block::<S, R, $n>(simd, a, x, y, m, r0),)*
+                        _ => unreachable!("at most twelve vectors per block"),
+                    }
+                };
             }
-            for (c, acc) in acc.iter().enumerate() {
-                let yv = &mut S::as_mut_simd_f64s(&mut y[c * m + r0..c * m + r0 + lanes]).0[0];
-                *yv = simd.add_f64s(*yv, *acc);
-            }
-            r0 += lanes;
+            block!(1 2 3 4 5 6 7 8 9 10 11 12);
+            r0 += v * lanes;
         }
         // Scalar tail rows.
+        let n = a.len() / m;
         for i in r0..m {
             for c in 0..R {
                 let mut acc = 0.0;
@@ -402,7 +416,11 @@ mod tests {
             (3, 5, 2),
             (7, 4, 3),
             (40, 40, 2),
+            (40, 40, 1),
             (41, 9, 1),
+            (51, 7, 1),
+            (29, 6, 3),
+            (100, 5, 1),
             (8, 0, 2),
             (70, 3, 1),
         ];
