@@ -155,6 +155,62 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// The flat Hessian product (cached products of the point, stacked
+    /// coupling rows, transposed operands) equals the matrix one
+    /// (`hessian_vector`, checked against finite differences in
+    /// tests/trust_region.rs) at alternating points, so a stale cache shows.
+    #[test]
+    fn flat_hessian_matches_matrix_hessian(
+        seed in any::<u64>(), k in 1usize..7, l in 1usize..12, off in any::<bool>(), weighted in any::<bool>(),
+    ) {
+        let mut rng = Rng::new(seed);
+        let kps = [k + 3, k + 1, k + 5];
+        let shapes: Vec<ShapeSpectrum> =
+            kps.iter().map(|&kp| ShapeSpectrum::new(random_evals(&mut rng, kp))).collect();
+        let couplings: Vec<Coupling> = [(0, 1), (2, 1), (0, 2)]
+            .iter()
+            .map(|&(s, t)| {
+                let mut c = Coupling::new(s, t, gaussian(&mut rng, l, kps[s]), gaussian(&mut rng, l, kps[t]));
+                if weighted {
+                    c.weights = Some((0..k).map(|i| 0.5 + i as f64).collect());
+                }
+                c
+            })
+            .collect();
+        let penalty = if off && k > 1 { Penalty::Off } else { Penalty::Ordered };
+        let p = CoupledProblem::new(
+            &shapes, &couplings, k, 1.7, penalty,
+            EigenvalueScaling::Largest, CouplingScaling::Energy,
+        ).unwrap();
+        let points: Vec<Vec<Mat<f64>>> = (0..2)
+            .map(|_| kps.iter().map(|&kp| stiefel(&mut rng, kp, k)).collect())
+            .collect();
+        for round in 0..4 {
+            let x = &points[round % 2];
+            let xi: Vec<Mat<f64>> = kps.iter().map(|&kp| gaussian(&mut rng, kp, k)).collect();
+            let mut expect: Vec<Mat<f64>> = kps.iter().map(|&kp| Mat::zeros(kp, k)).collect();
+            prop_assert!(p.hessian_vector(x, &xi, &mut expect));
+            let flat_xi: Vec<f64> = xi.iter().flat_map(|m| (0..k).flat_map(move |j| m.col_as_slice(j).to_vec())).collect();
+            let mut out = vec![f64::NAN; flat_xi.len()];
+            prop_assert!(p.hessian_vector_flat(x, &flat_xi, &mut out));
+            let mut offset = 0;
+            for e in &expect {
+                let scale = (0..k).flat_map(|j| e.col_as_slice(j).to_vec()).fold(1.0_f64, |m, v| m.max(v.abs()));
+                for j in 0..k {
+                    for (i, v) in e.col_as_slice(j).iter().enumerate() {
+                        let got = out[offset + j * e.nrows() + i];
+                        prop_assert!((got - v).abs() <= 1e-12 * scale, "round {}: {} vs {}", round, got, v);
+                    }
+                }
+                offset += e.nrows() * k;
+            }
+        }
+    }
+}
+
 /// The Riemannian gradient $\Pi_A(\nabla f)$ gives the derivative along a
 /// retraction curve: $\frac{d}{dt} f(R_A(t\xi))|_{t=0} = \langle\operatorname{grad} f, \xi\rangle$.
 #[test]

@@ -82,6 +82,32 @@ struct Edge {
     v2: Option<Vec<f64>>,
 }
 
+/// Operands of an [`Edge`]'s Hessian products laid out for faer's
+/// non-transposed kernel: at the bench sizes a product with a transposed
+/// $40\times 40$ operand costs 1.9 µs against 1.2 µs, and one
+/// $l\times 2k'$ product 1.8 µs against 2.4 µs for two $l\times k'$ ones.
+#[derive(Clone, Debug)]
+struct EdgeProducts {
+    /// $J_e = [\,R_s \; -R_t\,]$, $l \times (k'_s + k'_t)$ (scaled rows).
+    stacked: Mat<f64>,
+    /// $R_s^\top$ and $R_t^\top$.
+    transposed: [Mat<f64>; 2],
+}
+
+impl EdgeProducts {
+    fn new(e: &Edge) -> Self {
+        let (rs, rt) = (&e.rows_source, &e.rows_target);
+        let ks = rs.ncols();
+        let stacked = Mat::from_fn(rs.nrows(), ks + rt.ncols(), |i, j| {
+            if j < ks { rs[(i, j)] } else { -rt[(i, j - ks)] }
+        });
+        Self {
+            stacked,
+            transposed: [rs.transpose().to_owned(), rt.transpose().to_owned()],
+        }
+    }
+}
+
 /// The objective of the coupled problem on
 /// $\mathrm{St}(k'_1, k) \times \dots \times \mathrm{St}(k'_N, k)$:
 ///
@@ -104,6 +130,8 @@ pub struct CoupledProblem {
     row_scales: Vec<[f64; 2]>,
     mu: f64,
     edges: Vec<Edge>,
+    /// Per edge, [`EdgeProducts`].
+    edge_products: Vec<EdgeProducts>,
     manifold: StiefelProduct,
     preconditioner: Option<Preconditioner>,
     /// Work buffers of the objective and its gradient.
@@ -116,6 +144,8 @@ pub struct CoupledProblem {
 struct CostWork {
     penalties: Vec<PenaltyWork>,
     residuals: Vec<Mat<f64>>,
+    /// Per coupling $e = (s, t)$, the direction's $[Z_s; Z_t]$ ($(k'_s + k'_t)\times k$).
+    stacked: Vec<Mat<f64>>,
     /// The point of the cached Hessian data (flat; empty when none).
     hessian_point: Vec<f64>,
     /// Per shape, the penalty's products of the point [`CostWork::hessian_point`].
@@ -159,8 +189,9 @@ enum PreconditionerKind {
         rows: Mat<f64>,
         /// $E_j^{-1}$, $n \times k$.
         inv_diag: Mat<f64>,
-        /// $C_j$ per column, column-major, one after another ($kL^2$ entries).
-        cores: Vec<f64>,
+        /// $C_j$ per column, column-major, one after another ($kL^2$
+        /// entries), cache-line aligned (each core is read whole per application).
+        cores: crate::vector::Aligned,
     },
 }
 
@@ -241,7 +272,9 @@ impl CoupledProblem {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| JointError::InvalidParams("k must satisfy 1 <= k <= k'"))?;
         let preconditioner = build_preconditioner(&evals, &edges, k, mu, true);
+        let edge_products = edges.iter().map(EdgeProducts::new).collect();
         Ok(Self {
+            edge_products,
             preconditioner,
             work: Reuse::new(),
             k,
@@ -335,6 +368,11 @@ impl CoupledProblem {
                 .edges
                 .iter()
                 .map(|e| Mat::zeros(e.rows_source.nrows(), self.k))
+                .collect(),
+            stacked: self
+                .edges
+                .iter()
+                .map(|e| Mat::zeros(e.rows_source.ncols() + e.rows_target.ncols(), self.k))
                 .collect(),
             hessian_point: Vec::new(),
             hessians: self
@@ -475,38 +513,34 @@ impl Cost for CoupledProblem {
                         r,
                         c,
                     );
-                    penalty_hessian_cached(
-                        self.penalty,
-                        ev,
-                        a.as_ref(),
-                        view(xi, &offsets, x, s),
-                        hw,
-                        o,
-                    );
+                    penalty_hessian_cached(self.penalty, ev, view(xi, &offsets, x, s), hw, o);
                 }
                 if self.mu != 0.0 {
                     use faer::linalg::matmul::matmul;
                     use faer::{Accum, Par};
-                    for (e, res) in self.edges.iter().zip(&mut w.residuals) {
-                        // Ė V² with Ė = R_s Z_s − R_t Z_t.
+                    for ((e, ep), (res, stacked)) in self
+                        .edges
+                        .iter()
+                        .zip(&self.edge_products)
+                        .zip(w.residuals.iter_mut().zip(&mut w.stacked))
+                    {
+                        // Ė V² with Ė = R_s Z_s − R_t Z_t = J_e [Z_s; Z_t].
                         let (zs, zt) = (
                             view(xi, &offsets, x, e.source),
                             view(xi, &offsets, x, e.target),
                         );
+                        let ks = zs.nrows();
+                        for j in 0..self.k {
+                            let col = stacked.col_as_slice_mut(j);
+                            col[..ks].copy_from_slice(col_slice(zs, j));
+                            col[ks..].copy_from_slice(col_slice(zt, j));
+                        }
                         matmul(
                             res.as_mut(),
                             Accum::Replace,
-                            e.rows_source.as_ref(),
-                            zs,
+                            ep.stacked.as_ref(),
+                            stacked.as_ref(),
                             1.0,
-                            Par::Seq,
-                        );
-                        matmul(
-                            res.as_mut(),
-                            Accum::Add,
-                            e.rows_target.as_ref(),
-                            zt,
-                            -1.0,
                             Par::Seq,
                         );
                         if let Some(v) = &e.v2 {
@@ -516,9 +550,9 @@ impl Cost for CoupledProblem {
                                 }
                             }
                         }
-                        for (side, rows, sign) in [
-                            (e.source, &e.rows_source, 2.0),
-                            (e.target, &e.rows_target, -2.0),
+                        for (side, rows_t, sign) in [
+                            (e.source, &ep.transposed[0], 2.0),
+                            (e.target, &ep.transposed[1], -2.0),
                         ] {
                             let (r, c) = (x[side].nrows(), x[side].ncols());
                             let o = faer::MatMut::from_column_major_slice_mut(
@@ -529,7 +563,7 @@ impl Cost for CoupledProblem {
                             matmul(
                                 o,
                                 Accum::Add,
-                                rows.as_ref().transpose(),
+                                rows_t.as_ref(),
                                 res.as_ref(),
                                 sign * self.mu,
                                 Par::Seq,
@@ -880,10 +914,17 @@ fn build_low_rank(
         kind: PreconditionerKind::LowRank {
             rows,
             inv_diag,
-            cores,
+            cores: crate::vector::Aligned::from_slice(&cores),
         },
         scratch: Reuse::new(),
     })
+}
+
+/// Column `j` of a column-major view over a flat slice.
+fn col_slice(m: faer::MatRef<'_, f64>, j: usize) -> &[f64] {
+    m.col(j)
+        .try_as_col_major()
+        .map_or(&[][..], |c| c.as_slice())
 }
 
 /// Mutable references to two distinct elements.

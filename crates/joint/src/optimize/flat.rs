@@ -81,6 +81,9 @@ pub(crate) struct Scratch {
     /// $p\times p$ per factor, column-major and contiguous (so that the
     /// small scalar loops index a plain slice).
     small: Vec<Vec<f64>>,
+    /// $X_s^\top$ per factor ($p\times n$) of the point set by
+    /// [`Scratch::set_point`], for [`project_at_point`].
+    transposed: Vec<Mat<f64>>,
 }
 
 impl Scratch {
@@ -91,6 +94,18 @@ impl Scratch {
                 .iter()
                 .map(|&(_, c)| vec![0.0; c * c])
                 .collect(),
+            transposed: layout
+                .shapes
+                .iter()
+                .map(|&(r, c)| Mat::zeros(c, r))
+                .collect(),
+        }
+    }
+
+    /// Stores $X_s^\top$ of `x` for [`project_at_point`].
+    pub(crate) fn set_point(&mut self, x: &[Mat<f64>]) {
+        for (t, a) in self.transposed.iter_mut().zip(x) {
+            t.copy_from(a.transpose());
         }
     }
 }
@@ -120,13 +135,49 @@ pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &
     }
 }
 
+/// [`project`] at the point last given to [`Scratch::set_point`] (`x`):
+/// the same operation with $X_s^\top V_s$ formed from the stored
+/// transposes, which faer multiplies faster than a transposed view
+/// (0.73 against 1.0 µs at $20\times 40\times 20$).
+pub(crate) fn project_at_point(
+    layout: &Layout,
+    x: &[Mat<f64>],
+    v: &mut [f64],
+    scratch: &mut Scratch,
+) {
+    for (s, (a, t)) in x.iter().zip(&scratch.transposed).enumerate() {
+        let p = a.ncols();
+        let sym = &mut scratch.small[s];
+        matmul(
+            MatMut::from_column_major_slice_mut(sym, p, p),
+            Accum::Replace,
+            t.as_ref(),
+            layout.factor(v, s),
+            1.0,
+            Par::Seq,
+        );
+        symmetrize(sym, p);
+        matmul(
+            layout.factor_mut(v, s),
+            Accum::Add,
+            a.as_ref(),
+            MatRef::from_column_major_slice(sym, p, p),
+            -1.0,
+            Par::Seq,
+        );
+    }
+}
+
 /// $S \leftarrow (S + S^\top)/2$ for the column-major $p\times p$ `s`.
 fn symmetrize(s: &mut [f64], p: usize) {
-    for j in 0..p {
-        for i in 0..j {
-            let m = 0.5 * (s[i + j * p] + s[j + i * p]);
-            s[i + j * p] = m;
-            s[j + i * p] = m;
+    for j in 1..p {
+        // Column j (rows 0..j) against row j of the columns before it.
+        let (left, right) = s.split_at_mut(j * p);
+        for (i, u) in right[..j].iter_mut().enumerate() {
+            let l = &mut left[i * p + j];
+            let m = 0.5 * (*u + *l);
+            *u = m;
+            *l = m;
         }
     }
 }
@@ -258,4 +309,46 @@ fn cholesky_in_place(l: &mut [f64], p: usize) -> Option<(f64, f64)> {
         }
     }
     Some((min_pivot, max_pivot))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manifold::Stiefel;
+
+    /// [`project_at_point`] with the stored transposes equals [`project`],
+    /// and the result is tangent ($\operatorname{sym}(X^\top V) = 0$).
+    #[test]
+    fn projection_at_point_matches_projection() {
+        let manifold = StiefelProduct::new(vec![
+            Stiefel::new(9, 4).expect("shape"),
+            Stiefel::new(5, 4).expect("shape"),
+        ]);
+        let layout = Layout::new(&manifold);
+        let x: Vec<Mat<f64>> = [9, 5]
+            .iter()
+            .map(|&n| {
+                let a = Mat::<f64>::from_fn(n, 4, |i, j| ((i * 4 + j) as f64 * 0.7).sin());
+                a.qr().compute_thin_Q()
+            })
+            .collect();
+        let v: Vec<f64> = (0..layout.len()).map(|i| (i as f64 * 0.31).cos()).collect();
+        let mut scratch = Scratch::new(&layout);
+        let mut expect = v.clone();
+        project(&layout, &x, &mut expect, &mut scratch);
+        scratch.set_point(&x);
+        let mut got = v;
+        project_at_point(&layout, &x, &mut got, &mut scratch);
+        for (a, b) in got.iter().zip(&expect) {
+            assert!((a - b).abs() <= 1e-14, "{a} vs {b}");
+        }
+        for (s, a) in x.iter().enumerate() {
+            let xtv = a.transpose() * layout.factor(&got, s);
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!((xtv[(i, j)] + xtv[(j, i)]).abs() <= 1e-13);
+                }
+            }
+        }
+    }
 }

@@ -71,6 +71,7 @@ struct Inner {
 impl<C: Cost + ?Sized> Model<'_, C> {
     /// Sets the point-dependent part of the Hessian at `x` with Euclidean gradient `egrad`.
     fn set_point(&mut self, x: &[Mat<f64>], egrad: &[Mat<f64>]) {
+        self.scratch.set_point(x);
         for ((s, a), g) in self.sym.iter_mut().zip(x).zip(egrad) {
             matmul(
                 s.as_mut(),
@@ -125,7 +126,7 @@ impl<C: Cost + ?Sized> Model<'_, C> {
             let (o, d) = (self.layout.factor_mut(out, s), self.layout.factor(xi, s));
             matmul(o, Accum::Add, d, sym.as_ref(), -1.0, Par::Seq);
         }
-        flat::project(&self.layout, x, out, &mut self.scratch);
+        flat::project_at_point(&self.layout, x, out, &mut self.scratch);
     }
 
     /// `z` $= \Pi_x P r$ (or $r$ without a preconditioner; $r$ is tangent).
@@ -133,7 +134,7 @@ impl<C: Cost + ?Sized> Model<'_, C> {
         self.z.copy_from_slice(&self.r);
         if self.preconditioned {
             self.cost.precondition_flat(x, &mut [&mut self.z]);
-            flat::project(&self.layout, x, &mut self.z, &mut self.scratch);
+            flat::project_at_point(&self.layout, x, &mut self.z, &mut self.scratch);
         }
     }
 
