@@ -670,13 +670,20 @@ impl Preconditioner {
                 s.z.resize(l * kr, 0.0);
                 s.t.resize(l * kr, 0.0);
                 s.y.resize(n * kr, 0.0);
-                // X = E⁻¹ v.
+                // X = E⁻¹ v, gathered and scaled in one pass per factor.
                 for (c, v) in vectors.iter().enumerate() {
                     for j in 0..k {
                         let col = &mut s.x[(j * r + c) * n..(j * r + c + 1) * n];
-                        self.gather(k, v, j, col);
-                        for (xi, d) in col.iter_mut().zip(inv_diag.col_as_slice(j)) {
-                            *xi *= d;
+                        let d = inv_diag.col_as_slice(j);
+                        for (o0, o1) in self.offsets.iter().zip(&self.offsets[1..]) {
+                            let base = o0 * k + j * (o1 - o0);
+                            for ((xi, vi), di) in col[*o0..*o1]
+                                .iter_mut()
+                                .zip(&v[base..base + (o1 - o0)])
+                                .zip(&d[*o0..*o1])
+                            {
+                                *xi = vi * di;
+                            }
                         }
                     }
                 }
@@ -705,16 +712,22 @@ impl Preconditioner {
                     1.0,
                     Par::Seq,
                 );
-                // K⁻¹v = X − E⁻¹ Y.
+                // K⁻¹v = X − E⁻¹ Y, written straight into v.
                 for (c, v) in vectors.iter_mut().enumerate() {
                     for j in 0..k {
                         let cc = j * r + c;
-                        let col = &mut s.x[cc * n..(cc + 1) * n];
+                        let x = &s.x[cc * n..(cc + 1) * n];
                         let y = &s.y[cc * n..(cc + 1) * n];
-                        for ((xi, yi), d) in col.iter_mut().zip(y).zip(inv_diag.col_as_slice(j)) {
-                            *xi -= d * yi;
+                        let d = inv_diag.col_as_slice(j);
+                        for (o0, o1) in self.offsets.iter().zip(&self.offsets[1..]) {
+                            let base = o0 * k + j * (o1 - o0);
+                            for (vi, ((xi, yi), di)) in v[base..base + (o1 - o0)]
+                                .iter_mut()
+                                .zip(x[*o0..*o1].iter().zip(&y[*o0..*o1]).zip(&d[*o0..*o1]))
+                            {
+                                *vi = xi - di * yi;
+                            }
                         }
-                        self.scatter(k, col, j, v);
                     }
                 }
             }),
