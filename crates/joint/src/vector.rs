@@ -296,6 +296,62 @@ pub(crate) fn scale(y: &mut [f64], alpha: f64) {
     Arch::new().dispatch(Op(y, alpha));
 }
 
+/// `out` $\leftarrow \alpha\, d \circ x$ (entrywise).
+///
+/// # Panics
+///
+/// If the lengths differ.
+pub(crate) fn mul_into(out: &mut [f64], alpha: f64, d: &[f64], x: &[f64]) {
+    assert!(out.len() == d.len() && out.len() == x.len());
+    struct Op<'a>(&'a mut [f64], f64, &'a [f64], &'a [f64]);
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) {
+            let Op(out, alpha, d, x) = self;
+            let (oh, ot) = S::as_mut_simd_f64s(out);
+            let (dh, dt) = S::as_simd_f64s(d);
+            let (xh, xt) = S::as_simd_f64s(x);
+            let a = simd.splat_f64s(alpha);
+            for ((o, d), x) in oh.iter_mut().zip(dh).zip(xh) {
+                *o = simd.mul_f64s(a, simd.mul_f64s(*d, *x));
+            }
+            for ((o, d), x) in ot.iter_mut().zip(dt).zip(xt) {
+                *o = alpha * (d * x);
+            }
+        }
+    }
+    Arch::new().dispatch(Op(out, alpha, d, x));
+}
+
+/// `out` $\leftarrow x - d \circ y$ (entrywise).
+///
+/// # Panics
+///
+/// If the lengths differ.
+pub(crate) fn sub_mul_into(out: &mut [f64], x: &[f64], d: &[f64], y: &[f64]) {
+    assert!(out.len() == x.len() && out.len() == d.len() && out.len() == y.len());
+    struct Op<'a>(&'a mut [f64], &'a [f64], &'a [f64], &'a [f64]);
+    impl WithSimd for Op<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) {
+            let Op(out, x, d, y) = self;
+            let (oh, ot) = S::as_mut_simd_f64s(out);
+            let (xh, xt) = S::as_simd_f64s(x);
+            let (dh, dt) = S::as_simd_f64s(d);
+            let (yh, yt) = S::as_simd_f64s(y);
+            for (((o, x), d), y) in oh.iter_mut().zip(xh).zip(dh).zip(yh) {
+                *o = simd.sub_f64s(*x, simd.mul_f64s(*d, *y));
+            }
+            for (((o, x), d), y) in ot.iter_mut().zip(xt).zip(dt).zip(yt) {
+                *o = x - d * y;
+            }
+        }
+    }
+    Arch::new().dispatch(Op(out, x, d, y));
+}
+
 /// $Y \leftarrow Y + A X$ for the column-major $m\times n$ matrix `a`,
 /// $X$ ($n\times r$) and $Y$ ($m\times r$) column-major with $m$ =
 /// `y.len()`$/r$, $n$ = `x.len()`$/r$.
@@ -458,6 +514,22 @@ mod tests {
             scale(&mut y, 2.0);
             for ((u, a), b) in y.iter().zip(&a).zip(&b) {
                 assert!((u - 2.0 * (a + 0.3 * b)).abs() <= 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn entrywise_kernels_match_scalar_loops() {
+        for n in [0, 1, 3, 7, 40, 101] {
+            let (d, x, y) = (data(n, 0.0), data(n, 1.0), data(n, 2.0));
+            let mut out = vec![f64::NAN; n];
+            mul_into(&mut out, -2.5, &d, &x);
+            for i in 0..n {
+                assert_eq!(out[i], -2.5 * (d[i] * x[i]));
+            }
+            sub_mul_into(&mut out, &x, &d, &y);
+            for i in 0..n {
+                assert!((out[i] - (x[i] - d[i] * y[i])).abs() <= 1e-15);
             }
         }
     }

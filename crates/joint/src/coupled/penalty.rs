@@ -244,14 +244,19 @@ pub(crate) fn penalty_hessian_cached(
         Par::Seq,
     );
     for j in 0..k {
-        for ((o, x), l) in out
-            .as_mut()
-            .col_mut(j)
-            .iter_mut()
-            .zip(w.col_as_slice(j))
-            .zip(evals)
-        {
-            *o = 4.0 * l * x;
+        match out.as_mut().col_mut(j).try_as_col_major_mut() {
+            Some(o) => crate::vector::mul_into(o.as_slice_mut(), 4.0, evals, w.col_as_slice(j)),
+            None => {
+                for ((o, x), l) in out
+                    .as_mut()
+                    .col_mut(j)
+                    .iter_mut()
+                    .zip(w.col_as_slice(j))
+                    .zip(evals)
+                {
+                    *o = 4.0 * (l * x);
+                }
+            }
         }
     }
 }

@@ -185,8 +185,10 @@ enum PreconditionerKind {
     /// $C_j = S_j(I + S_j J E_j^{-1} J^\top S_j)^{-1}S_j$ ($L\times L$).
     /// The products with $J$ and $J^\top$ run for all columns at once.
     LowRank {
-        /// $J$, $L \times n$.
+        /// $J$, $L \times n$, and $J^\top$ (faer's non-transposed product
+        /// is the faster one: 2.2 against 2.4 µs for $80\times 40\times 20$).
         rows: Mat<f64>,
+        rows_t: Mat<f64>,
         /// $E_j^{-1}$, $n \times k$.
         inv_diag: Mat<f64>,
         /// $C_j$ per column, column-major, one after another ($kL^2$
@@ -661,6 +663,7 @@ impl Preconditioner {
             }
             PreconditionerKind::LowRank {
                 rows,
+                rows_t,
                 inv_diag,
                 cores,
             } => self.scratch.with(LowRankScratch::default, |s| {
@@ -675,15 +678,14 @@ impl Preconditioner {
                     for j in 0..k {
                         let col = &mut s.x[(j * r + c) * n..(j * r + c + 1) * n];
                         let d = inv_diag.col_as_slice(j);
-                        for (o0, o1) in self.offsets.iter().zip(&self.offsets[1..]) {
+                        for (&o0, &o1) in self.offsets.iter().zip(&self.offsets[1..]) {
                             let base = o0 * k + j * (o1 - o0);
-                            for ((xi, vi), di) in col[*o0..*o1]
-                                .iter_mut()
-                                .zip(&v[base..base + (o1 - o0)])
-                                .zip(&d[*o0..*o1])
-                            {
-                                *xi = vi * di;
-                            }
+                            crate::vector::mul_into(
+                                &mut col[o0..o1],
+                                1.0,
+                                &d[o0..o1],
+                                &v[base..base + (o1 - o0)],
+                            );
                         }
                     }
                 }
@@ -707,7 +709,7 @@ impl Preconditioner {
                 matmul(
                     MatMut::from_column_major_slice_mut(&mut s.y, n, kr),
                     Accum::Replace,
-                    rows.as_ref().transpose(),
+                    rows_t.as_ref(),
                     MatRef::from_column_major_slice(&s.t, l, kr),
                     1.0,
                     Par::Seq,
@@ -719,14 +721,14 @@ impl Preconditioner {
                         let x = &s.x[cc * n..(cc + 1) * n];
                         let y = &s.y[cc * n..(cc + 1) * n];
                         let d = inv_diag.col_as_slice(j);
-                        for (o0, o1) in self.offsets.iter().zip(&self.offsets[1..]) {
+                        for (&o0, &o1) in self.offsets.iter().zip(&self.offsets[1..]) {
                             let base = o0 * k + j * (o1 - o0);
-                            for (vi, ((xi, yi), di)) in v[base..base + (o1 - o0)]
-                                .iter_mut()
-                                .zip(x[*o0..*o1].iter().zip(&y[*o0..*o1]).zip(&d[*o0..*o1]))
-                            {
-                                *vi = xi - di * yi;
-                            }
+                            crate::vector::sub_mul_into(
+                                &mut v[base..base + (o1 - o0)],
+                                &x[o0..o1],
+                                &d[o0..o1],
+                                &y[o0..o1],
+                            );
                         }
                     }
                 }
@@ -925,6 +927,7 @@ fn build_low_rank(
     Some(Preconditioner {
         offsets: offsets.to_vec(),
         kind: PreconditionerKind::LowRank {
+            rows_t: rows.transpose().to_owned(),
             rows,
             inv_diag,
             cores: crate::vector::Aligned::from_slice(&cores),
