@@ -63,6 +63,7 @@ pub mod manifold;
 pub mod optimize;
 pub mod procrustes;
 mod scratch;
+mod spd;
 mod vector;
 
 pub use cost::Cost;

@@ -28,6 +28,35 @@ pub(crate) fn norm2(x: MatRef<'_, f64>) -> f64 {
     inner(x, x)
 }
 
+/// $(\lVert X\rVert_F^2, \lVert Y\rVert_F^2)$, each summed in the order of
+/// [`norm2`] (so bit for bit the same values), the two dependent chains of
+/// additions interleaved. $X$ and $Y$ may differ in their number of columns.
+pub(crate) fn norm2_pair(x: MatRef<'_, f64>, y: MatRef<'_, f64>) -> (f64, f64) {
+    if x.nrows() != y.nrows() {
+        return (norm2(x), norm2(y));
+    }
+    let (mut sx, mut sy) = (0.0, 0.0);
+    let common = x.ncols().min(y.ncols());
+    for j in 0..common {
+        for i in 0..x.nrows() {
+            let (a, b) = (x[(i, j)], y[(i, j)]);
+            sx += a * a;
+            sy += b * b;
+        }
+    }
+    for j in common..x.ncols() {
+        for i in 0..x.nrows() {
+            sx += x[(i, j)] * x[(i, j)];
+        }
+    }
+    for j in common..y.ncols() {
+        for i in 0..y.nrows() {
+            sy += y[(i, j)] * y[(i, j)];
+        }
+    }
+    (sx, sy)
+}
+
 /// $Y \leftarrow Y + \alpha X$.
 pub(crate) fn axpy(y: &mut Mat<f64>, alpha: f64, x: MatRef<'_, f64>) {
     assert_eq!((x.nrows(), x.ncols()), (y.nrows(), y.ncols()));

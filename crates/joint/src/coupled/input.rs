@@ -312,6 +312,10 @@ pub(crate) fn validate(
                 });
             }
             for col in 0..rows.ncols() {
+                // One SIMD pass per column; the scan below only on failure.
+                if crate::vector::all_finite(rows.col_as_slice(col)) {
+                    continue;
+                }
                 for row in 0..rows.nrows() {
                     if !rows[(row, col)].is_finite() {
                         return Err(JointError::NonFiniteCoupling {

@@ -214,18 +214,29 @@ impl CoupledProblem {
                 let mean_v2 = v2
                     .as_ref()
                     .map_or(1.0, |v| v.iter().sum::<f64>() / k as f64);
-                for (scale, rows) in scales.iter_mut().zip([&c.rows_source, &c.rows_target]) {
-                    let energy = crate::linalg::norm2(rows.as_ref()) * k as f64
-                        / rows.ncols() as f64
-                        * mean_v2;
+                let norms =
+                    crate::linalg::norm2_pair(c.rows_source.as_ref(), c.rows_target.as_ref());
+                for ((scale, rows), norm) in scales
+                    .iter_mut()
+                    .zip([&c.rows_source, &c.rows_target])
+                    .zip([norms.0, norms.1])
+                {
+                    let energy = norm * k as f64 / rows.ncols() as f64 * mean_v2;
                     if !(energy > 0.0 && energy.is_finite()) {
                         return Err(JointError::ZeroCouplingEnergy { coupling: index });
                     }
                     *scale = 1.0 / energy.sqrt();
                 }
             }
-            let scaled =
-                |m: &Mat<f64>, a: f64| Mat::from_fn(m.nrows(), m.ncols(), |i, j| a * m[(i, j)]);
+            let scaled = |m: &Mat<f64>, a: f64| {
+                let mut out = Mat::<f64>::zeros(m.nrows(), m.ncols());
+                for j in 0..m.ncols() {
+                    for (o, x) in out.col_as_slice_mut(j).iter_mut().zip(m.col_as_slice(j)) {
+                        *o = a * x;
+                    }
+                }
+                out
+            };
             row_scales.push(scales);
             edges.push(Edge {
                 source: c.source,
@@ -777,6 +788,22 @@ fn build_preconditioner(
 
 /// The Woodbury form of [`build_preconditioner`] (same $K_j$), for
 /// $L = \sum_e l_e < n$; `None` when it does not apply or a factorization fails.
+///
+/// The cores $C_j = S_j M_j^{-1} S_j$, $M_j = I + S_j H_j S_j$, need the $k$
+/// symmetric $L\times L$ matrices $H_j = J E_j^{-1} J^\top$,
+/// $(H_j)_{ab} = \sum_c J_{ac} J_{bc}\,(E_j^{-1})_c$. They are one product:
+/// with $G$ the $n\times L(L+1)/2$ matrix of the products $J_{ac} J_{bc}$ of
+/// the row pairs $a \ge b$ (packed lower order: column $b$, then row $a$),
+/// $(E^{-1})^\top G$ ($E^{-1}$ the $n\times k$ matrix of the $(E_j^{-1})_c$)
+/// holds the packed lower triangle of $H_j$ in row $j$: half the
+/// multiply-adds of $k$ separate products $(J E_j^{-1}) J^\top$, as one
+/// large product instead of $k$ small ones. $G$ is formed and multiplied in
+/// chunks of whole columns $b$ (about [`PAIR_CHUNK`] pairs, 100 KB at
+/// $n = 80$), and each chunk of rows of the product is transposed into the
+/// packed $H_j$ at the start of the cores' buffer, which
+/// [`crate::spd::woodbury_cores`] then replaces by the cores in place (all
+/// $k$ at once, one per SIMD lane). Beyond the cores themselves this needs
+/// no buffer of more than one chunk.
 fn build_low_rank(
     evals: &[Vec<f64>],
     edges: &[Edge],
@@ -796,14 +823,12 @@ fn build_low_rank(
     for (index, e) in edges.iter().enumerate() {
         let le = e.rows_source.nrows();
         let (os, ot) = (offsets[e.source], offsets[e.target]);
-        for b in 0..e.rows_source.ncols() {
-            for a in 0..le {
-                rows[(r0 + a, os + b)] = e.rows_source[(a, b)];
-            }
-        }
-        for b in 0..e.rows_target.ncols() {
-            for a in 0..le {
-                rows[(r0 + a, ot + b)] = -e.rows_target[(a, b)];
+        for (block, sign, offset) in [(&e.rows_source, 1.0, os), (&e.rows_target, -1.0, ot)] {
+            for b in 0..block.ncols() {
+                let dst = &mut rows.col_as_slice_mut(offset + b)[r0..r0 + le];
+                for (d, x) in dst.iter_mut().zip(block.col_as_slice(b)) {
+                    *d = sign * x;
+                }
             }
         }
         edge_of_row.extend(std::iter::repeat_n(index, le));
@@ -813,67 +838,76 @@ fn build_low_rank(
     let energies: Vec<f64> = edges
         .iter()
         .map(|e| {
-            crate::linalg::norm2(e.rows_source.as_ref())
-                + crate::linalg::norm2(e.rows_target.as_ref())
+            let (s, t) = crate::linalg::norm2_pair(e.rows_source.as_ref(), e.rows_target.as_ref());
+            s + t
         })
         .collect();
+    // Per column j: E_j⁻¹ (column j of an n × k matrix) and the row scales
+    // S_j (row j of a k × L matrix).
     let mut inv_diag = Mat::<f64>::zeros(n, k);
-    let mut cores = Vec::with_capacity(k * l * l);
-    let mut scaled = Mat::<f64>::zeros(l, n);
-    let mut m = Mat::<f64>::zeros(l, l);
+    let mut row_scales = vec![0.0; l * k];
+    let mut w = vec![0.0; edges.len()];
     for j in 0..k {
-        let w: Vec<f64> = edges
-            .iter()
-            .map(|e| 2.0 * mu * e.v2.as_ref().map_or(1.0, |v| v[j]))
-            .collect();
+        for (w, e) in w.iter_mut().zip(edges) {
+            *w = 2.0 * mu * e.v2.as_ref().map_or(1.0, |v| v[j]);
+        }
         let mut trace: f64 = w.iter().zip(&energies).map(|(w, e)| w * e).sum();
         let diag = inv_diag.col_as_slice_mut(j);
         for (s, ev) in evals.iter().enumerate() {
-            for (i, li) in ev.iter().enumerate() {
-                let d = li - ev[j];
-                diag[offsets[s] + i] = 2.0 * d * d;
-                trace += 2.0 * d * d;
+            for (d, li) in diag[offsets[s]..offsets[s + 1]].iter_mut().zip(ev) {
+                let x = li - ev[j];
+                *d = 2.0 * x * x;
+                trace += *d;
             }
         }
         let delta = 1e-3 * trace / n as f64 + f64::MIN_POSITIVE;
         for d in diag.iter_mut() {
             *d = 1.0 / (*d + delta);
-            if !d.is_finite() {
-                return None;
-            }
         }
-        // S J E⁻¹ and M = I + S J E⁻¹ Jᵀ S.
-        let sqrt_w: Vec<f64> = edge_of_row.iter().map(|&e| w[e].max(0.0).sqrt()).collect();
-        for c in 0..n {
-            let d = diag[c];
-            for a in 0..l {
-                scaled[(a, c)] = sqrt_w[a] * rows[(a, c)] * d;
-            }
+        if !crate::vector::all_finite(diag) {
+            return None;
         }
+        for (a, &e) in edge_of_row.iter().enumerate() {
+            row_scales[j + a * k] = w[e].max(0.0).sqrt();
+        }
+    }
+    // The packed H_j into the first k L(L+1)/2 entries of the cores' buffer.
+    // The chunk buffers live to the end of the function: dropping them
+    // before the sweeps made the whole `new` slower on the bench problem
+    // (153 against 137 µs; the sweeps' batch buffer then reuses their
+    // memory, but the cause was not pinned down).
+    let pairs = l * (l + 1) / 2;
+    let mut cores = vec![0.0; k * l * l];
+    let jt = rows.transpose().to_owned();
+    let most = (PAIR_CHUNK + l).min(pairs);
+    let mut products = vec![0.0; n * most];
+    let mut block = vec![0.0; k * most];
+    let (mut b0, mut p0) = (0, 0);
+    while b0 < l {
+        // Columns b0..b1 of the packed triangle: m pairs.
+        let (mut b1, mut m) = (b0, 0);
+        while b1 < l && m < PAIR_CHUNK {
+            m += l - b1;
+            b1 += 1;
+        }
+        let products = &mut products[..n * m];
+        crate::spd::pair_products(&jt, b0, b1, products);
+        let block = &mut block[..k * m];
         faer::linalg::matmul::matmul(
-            m.as_mut(),
+            faer::MatMut::from_column_major_slice_mut(block, k, m),
             faer::Accum::Replace,
-            scaled.as_ref(),
-            rows.as_ref().transpose(),
+            inv_diag.as_ref().transpose(),
+            faer::MatRef::from_column_major_slice(products, n, m),
             1.0,
             faer::Par::Seq,
         );
-        for b in 0..l {
-            for a in 0..l {
-                m[(a, b)] *= sqrt_w[b];
-            }
-            m[(b, b)] += 1.0;
-        }
-        let llt = m.llt(faer::Side::Lower).ok()?;
-        let mut core = faer::linalg::solvers::DenseSolveCore::inverse(&llt);
-        for b in 0..l {
-            for a in 0..l {
-                core[(a, b)] *= sqrt_w[a] * sqrt_w[b];
-            }
-        }
-        for b in 0..l {
-            cores.extend_from_slice(core.col_as_slice(b));
-        }
+        crate::spd::transpose_into(block, k, m, &mut cores[p0..], pairs);
+        b0 = b1;
+        p0 += m;
+    }
+    // C_j = S_j (I + S_j H_j S_j)⁻¹ S_j, all k at once.
+    if !crate::spd::woodbury_cores(&mut cores, &row_scales, l, k) {
+        return None;
     }
     Some(Preconditioner {
         offsets: offsets.to_vec(),
@@ -885,6 +919,12 @@ fn build_low_rank(
         scratch: Reuse::new(),
     })
 }
+
+/// Pairs of rows of $J$ per chunk of the product forming the $H_j$ of
+/// [`build_low_rank`]: large enough for an efficient product, small enough
+/// for the chunk of $G$ to stay in cache and the transient memory to stay
+/// well below that of the cores.
+const PAIR_CHUNK: usize = 128;
 
 /// Mutable references to two distinct elements.
 fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
@@ -901,6 +941,91 @@ fn two_mut<T>(v: &mut [T], i: usize, j: usize) -> (&mut T, &mut T) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cores of the Woodbury form (one product for all $H_j$, batched
+    /// sweeps) agree with the per-column route they replaced, $C_j = S_j
+    /// (I + S_j J E_j^{-1} J^\top S_j)^{-1} S_j$ from faer's Cholesky
+    /// inverse, for three shapes, two weighted couplings (one weight zero)
+    /// and a number of columns that leaves a partial SIMD batch.
+    #[test]
+    fn low_rank_cores_match_cholesky_route() {
+        let mut state = 2024_u64;
+        let mut rand = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (k, mu) = (7, 0.8);
+        let kps = [11, 13, 12];
+        let evals: Vec<Vec<f64>> = kps
+            .iter()
+            .map(|&kp| {
+                let mut v: Vec<f64> = (0..kp).map(|i| i as f64 * (1.0 + 0.3 * rand())).collect();
+                v.sort_by(f64::total_cmp);
+                v
+            })
+            .collect();
+        let mut edge = |source: usize, target: usize, l: usize, zero: usize| Edge {
+            source,
+            target,
+            rows_source: Mat::from_fn(l, kps[source], |_, _| rand()),
+            rows_target: Mat::from_fn(l, kps[target], |_, _| rand()),
+            v2: Some(
+                (0..k)
+                    .map(|j| {
+                        if j == zero {
+                            0.0
+                        } else {
+                            0.2 + 2.0 * (j % 3) as f64
+                        }
+                    })
+                    .collect(),
+            ),
+        };
+        let edges = vec![edge(0, 1, 9, 2), edge(2, 1, 6, 5)];
+        let p = build_preconditioner(&evals, &edges, k, mu, true).expect("low rank");
+        let PreconditionerKind::LowRank {
+            rows,
+            inv_diag,
+            cores,
+        } = &p.kind
+        else {
+            panic!("expected the Woodbury form");
+        };
+        let l = rows.nrows();
+        for j in 0..k {
+            let sqrt_w: Vec<f64> = edges
+                .iter()
+                .flat_map(|e| {
+                    let w = 2.0 * mu * e.v2.as_ref().map_or(1.0, |v| v[j]);
+                    std::iter::repeat_n(w.max(0.0).sqrt(), e.rows_source.nrows())
+                })
+                .collect();
+            let scaled = Mat::from_fn(l, rows.ncols(), |a, c| {
+                sqrt_w[a] * rows[(a, c)] * inv_diag[(c, j)]
+            });
+            let h = &scaled * rows.transpose();
+            let m = Mat::from_fn(l, l, |a, b| {
+                f64::from(u8::from(a == b)) + h[(a, b)] * sqrt_w[b]
+            });
+            let inv = faer::linalg::solvers::DenseSolveCore::inverse(
+                &m.llt(faer::Side::Lower).expect("definite"),
+            );
+            let expect = Mat::from_fn(l, l, |a, b| inv[(a, b)] * sqrt_w[a] * sqrt_w[b]);
+            let scale = (0..l * l).fold(0.0_f64, |m, i| m.max(expect[(i % l, i / l)].abs()));
+            for b in 0..l {
+                for a in 0..l {
+                    let got = cores[j * l * l + a + b * l];
+                    assert!(
+                        (got - expect[(a, b)]).abs() <= 1e-12 * scale,
+                        "j={j} ({a},{b}): {got} vs {}",
+                        expect[(a, b)]
+                    );
+                }
+            }
+        }
+    }
 
     /// The Woodbury form applies the same $K_j^{-1}$ as the explicit inverses.
     #[test]
