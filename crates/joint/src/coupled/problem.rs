@@ -1046,6 +1046,7 @@ mod tests {
             rows,
             inv_diag,
             cores,
+            ..
         } = &p.kind
         else {
             panic!("expected the Woodbury form");
