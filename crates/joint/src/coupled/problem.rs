@@ -964,7 +964,7 @@ fn build_low_rank(
             rows_t: jt,
             rows,
             inv_diag,
-            cores,
+            cores: crate::vector::Aligned::from_slice(&cores),
         },
         scratch: Reuse::new(),
     })

@@ -58,59 +58,6 @@ struct Model<'a, C: Cost + ?Sized> {
     /// Scratch of the forward difference: the shifted point and its gradient.
     shifted: Vec<Mat<f64>>,
     shifted_grad: Vec<Mat<f64>>,
-    /// The inner steps of the last truncated CG at the current point.
-    record: Record,
-}
-
-/// The inner steps of a truncated CG, kept so that a rejected step's retry
-/// at the same point with a smaller radius costs no Hessian product.
-///
-/// Steihaug–Toint CG at a point runs the same iteration whatever the radius
-/// (the radius only decides where it stops, and $\lVert\eta_j\rVert_{P^{-1}}$
-/// grows along it), so the solution for a smaller radius is a prefix of the
-/// recorded steps plus a boundary step along the first direction that
-/// crosses the new boundary: the trick of the generalized Lanczos trust
-/// region method (Gould, Lucidi, Roma & Toint 1999), here replaying the
-/// stored directions $\delta_i$ and products $H\delta_i$. The replay
-/// repeats the original arithmetic, so it returns bit for bit what a fresh
-/// run would.
-#[derive(Default)]
-struct Record {
-    /// Whether the steps belong to the current point and are complete.
-    valid: bool,
-    /// The radius of the recorded run (a larger one cannot be replayed).
-    radius: f64,
-    /// Per step the CG scalars before it: $\alpha$, $\langle\delta, H\delta\rangle$,
-    /// $\langle\eta,\delta\rangle_{P^{-1}}$ and $\lVert\delta\rVert^2_{P^{-1}}$.
-    steps: Vec<[f64; 4]>,
-    /// $\delta_i$ and $H\delta_i$ (buffers reused across outer iterations).
-    deltas: Vec<Vec<f64>>,
-    hdeltas: Vec<Vec<f64>>,
-}
-
-/// Bytes of inner-step vectors a [`Record`] may keep (beyond it, a retry
-/// runs afresh): two vectors per step.
-const RECORD_BYTES: usize = 32 << 20;
-
-impl Record {
-    /// Stores step `i` (when within [`RECORD_BYTES`]; else the record is dropped).
-    fn push(&mut self, i: usize, scalars: [f64; 4], delta: &[f64], hdelta: &[f64]) {
-        if !self.valid {
-            return;
-        }
-        if (i + 1) * 2 * std::mem::size_of_val(delta) > RECORD_BYTES {
-            self.valid = false;
-            return;
-        }
-        self.steps.push(scalars);
-        if self.deltas.len() <= i {
-            self.deltas.push(delta.to_vec());
-            self.hdeltas.push(hdelta.to_vec());
-        } else {
-            self.deltas[i].copy_from_slice(delta);
-            self.hdeltas[i].copy_from_slice(hdelta);
-        }
-    }
 }
 
 /// How the inner solver ended.
@@ -121,43 +68,9 @@ struct Inner {
     products: usize,
 }
 
-impl<'a, C: Cost + ?Sized> Model<'a, C> {
-    /// Workspaces for `layout`; [`Model::set_point`] must follow.
-    fn new(
-        cost: &'a C,
-        manifold: &'a StiefelProduct,
-        layout: &Layout,
-        preconditioned: bool,
-        exact: bool,
-    ) -> Self {
-        Self {
-            cost,
-            manifold,
-            preconditioned,
-            exact,
-            sym: layout
-                .zero_mats()
-                .iter()
-                .map(|a| Mat::zeros(a.ncols(), a.ncols()))
-                .collect(),
-            egrad: layout.zeros(),
-            eta: layout.zeros(),
-            heta: layout.zeros(),
-            r: layout.zeros(),
-            z: layout.zeros(),
-            delta: layout.zeros(),
-            hdelta: layout.zeros(),
-            shifted: layout.zero_mats(),
-            shifted_grad: layout.zero_mats(),
-            record: Record::default(),
-            scratch: Scratch::new(layout),
-            layout: layout.clone(),
-        }
-    }
-
+impl<C: Cost + ?Sized> Model<'_, C> {
     /// Sets the point-dependent part of the Hessian at `x` with Euclidean gradient `egrad`.
     fn set_point(&mut self, x: &[Mat<f64>], egrad: &[Mat<f64>]) {
-        self.record.valid = false;
         self.scratch.set_point(x);
         for ((s, a), g) in self.sym.iter_mut().zip(x).zip(egrad) {
             matmul(
@@ -225,49 +138,6 @@ impl<'a, C: Cost + ?Sized> Model<'a, C> {
         }
     }
 
-    /// [`Model::tcg`] from the [`Record`] of the run at this point, for a
-    /// radius no larger than the recorded one: the same updates of $\eta$
-    /// and $H\eta$ and the same stopping tests, no Hessian product.
-    fn replay(&mut self, grad: &[f64], radius: f64) -> (Inner, f64) {
-        let radius2 = radius * radius;
-        let (mut e_pe, mut model) = (0.0_f64, 0.0_f64);
-        let record = std::mem::take(&mut self.record);
-        let mut boundary = false;
-        for (i, &[alpha, d_hd, e_pd, d_pd]) in record.steps.iter().enumerate() {
-            let (delta, hdelta) = (&record.deltas[i], &record.hdeltas[i]);
-            let e_pe_new = e_pe + 2.0 * alpha * e_pd + alpha * alpha * d_pd;
-            if d_hd.is_nan() || d_hd <= 0.0 || e_pe_new >= radius2 || !alpha.is_finite() {
-                let tau = (-e_pd + (e_pd * e_pd + d_pd * (radius2 - e_pe)).sqrt()) / d_pd;
-                if tau.is_finite() {
-                    flat::axpy(&mut self.eta, tau, delta);
-                    flat::axpy(&mut self.heta, tau, hdelta);
-                }
-                model = flat::dot(grad, &self.eta) + 0.5 * flat::dot(&self.eta, &self.heta);
-                boundary = true;
-                break;
-            }
-            let g_e = flat::axpy_dot(&mut self.eta, alpha, delta, grad);
-            let e_he = flat::axpy_dot(&mut self.heta, alpha, hdelta, &self.eta);
-            let new_model = g_e + 0.5 * e_he;
-            if new_model >= model {
-                flat::axpy(&mut self.eta, -alpha, delta);
-                flat::axpy(&mut self.heta, -alpha, hdelta);
-                break;
-            }
-            model = new_model;
-            e_pe = e_pe_new;
-        }
-        // Past the last step the recorded run stopped on its residual or its cap.
-        self.record = record;
-        (
-            Inner {
-                boundary,
-                products: 0,
-            },
-            model,
-        )
-    }
-
     /// Truncated CG on $m(\eta) = f + \langle g,\eta\rangle + \tfrac12\langle\eta, H\eta\rangle$,
     /// $\lVert\eta\rVert_{P^{-1}} \le \Delta$; the step is left in `eta`,
     /// $H\eta$ in `heta`; returns also $m(\eta) - f$ in `model`.
@@ -281,12 +151,6 @@ impl<'a, C: Cost + ?Sized> Model<'a, C> {
     ) -> (Inner, f64) {
         self.eta.fill(0.0);
         self.heta.fill(0.0);
-        if self.record.valid && radius <= self.record.radius {
-            return self.replay(grad, radius);
-        }
-        self.record.valid = true;
-        self.record.radius = radius;
-        self.record.steps.clear();
         self.r.copy_from_slice(grad);
         self.precondition(x);
         let mut z_r = flat::dot(&self.z, &self.r);
@@ -308,8 +172,6 @@ impl<'a, C: Cost + ?Sized> Model<'a, C> {
             products += 1;
             let d_hd = flat::dot(&delta, &hdelta);
             let alpha = z_r / d_hd;
-            self.record
-                .push(products - 1, [alpha, d_hd, e_pd, d_pd], &delta, &hdelta);
             let e_pe_new = e_pe + 2.0 * alpha * e_pd + alpha * alpha * d_pd;
             if d_hd.is_nan() || d_hd <= 0.0 || e_pe_new >= radius2 || !alpha.is_finite() {
                 // Negative curvature or the boundary: go to the boundary.
@@ -390,7 +252,24 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         let mut probe = layout.zeros();
         cost.hessian_vector_flat(&x, &grad, &mut probe)
     };
-    let mut model = Model::new(cost, manifold, &layout, preconditioned, exact);
+    let mut model = Model {
+        cost,
+        manifold,
+        preconditioned,
+        exact,
+        sym: x.iter().map(|a| Mat::zeros(a.ncols(), a.ncols())).collect(),
+        egrad: layout.zeros(),
+        eta: layout.zeros(),
+        heta: layout.zeros(),
+        r: layout.zeros(),
+        z: layout.zeros(),
+        delta: layout.zeros(),
+        hdelta: layout.zeros(),
+        shifted: layout.zero_mats(),
+        shifted_grad: layout.zero_mats(),
+        scratch: Scratch::new(&layout),
+        layout: layout.clone(),
+    };
     model.set_point(&x, &egrad);
     let max_inner = if tr.max_inner == 0 {
         manifold.dimension().max(1)
@@ -494,81 +373,5 @@ pub(super) fn minimize<C: Cost + ?Sized>(
             best: x,
             info: Box::new(info),
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::{CoupleParams, CoupledProblem, Coupling, ShapeSpectrum};
-
-    /// A retry at the same point with a smaller radius, replayed from the
-    /// record, returns bit for bit what a fresh truncated CG returns, with
-    /// no Hessian product; a larger radius runs afresh.
-    #[test]
-    fn replayed_inner_solve_equals_a_fresh_one() {
-        let (kp, k, l) = (9, 4, 6);
-        let mut state = 99_u64;
-        let mut rand = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let shapes: Vec<ShapeSpectrum> = (0..2)
-            .map(|s| ShapeSpectrum::new((0..kp).map(|i| (i * i + s) as f64).collect()))
-            .collect();
-        let couplings = vec![Coupling::new(
-            0,
-            1,
-            Mat::from_fn(l, kp, |_, _| rand()),
-            Mat::from_fn(l, kp, |_, _| rand()),
-        )];
-        let problem = CoupledProblem::with_params(&shapes, &couplings, &CoupleParams::new(k))
-            .expect("problem");
-        let manifold = problem.manifold();
-        let layout = Layout::new(manifold);
-        let mut scratch = Scratch::new(&layout);
-        // At a local minimum (gradient below the tolerance, not zero), where
-        // the Hessian is positive definite.
-        let params = CoupleParams::new(k);
-        let x0: Vec<Mat<f64>> = (0..2).map(|_| Mat::identity(kp, k)).collect();
-        let (best, _) = crate::optimize::minimize(&problem, manifold, x0, &params.optimizer)
-            .expect("converges");
-        let x = best;
-        let mut egrad = layout.zero_mats();
-        problem.value_and_gradient(&x, &mut egrad);
-        let mut grad = layout.zeros();
-        layout.gather(&egrad, &mut grad);
-        flat::project(&layout, &x, &mut grad, &mut scratch);
-        let mut model = Model::new(&problem, manifold, &layout, true, true);
-        model.set_point(&x, &egrad);
-        // A tight inner rule, so the recorded run is long.
-        let tr = crate::optimize::TrustRegionParams {
-            kappa: 1e-10,
-            theta: 0.0,
-            ..Default::default()
-        };
-        let (big, _) = model.tcg(&x, &grad, 1e3, 1000, &tr);
-        assert!(big.products > 2, "{} {}", big.products, big.boundary);
-        let eta_big = model.eta.clone();
-        let mut boundaries = 0;
-        for radius in [1e-1, 1e-4, 1e-7, 1e-10] {
-            let (replayed, m_replayed) = model.tcg(&x, &grad, radius, 1000, &tr);
-            assert_eq!(replayed.products, 0);
-            let eta_replayed = model.eta.clone();
-            model.record.valid = false;
-            let (fresh, m_fresh) = model.tcg(&x, &grad, radius, 1000, &tr);
-            assert!(fresh.products > 0);
-            assert_eq!(replayed.boundary, fresh.boundary);
-            assert_eq!(m_replayed.to_bits(), m_fresh.to_bits());
-            assert_eq!(eta_replayed, model.eta);
-            boundaries += usize::from(fresh.boundary);
-        }
-        assert!(boundaries >= 2, "{boundaries}");
-        // The recorded radius is now the smallest: a larger one runs afresh.
-        let (again, _) = model.tcg(&x, &grad, 1e3, 1000, &tr);
-        assert!(again.products > 0);
-        assert_eq!(model.eta, eta_big);
     }
 }
