@@ -253,11 +253,9 @@ pub fn compute_bases(
                     let status = &status;
                     scope.spawn(move || {
                         SpectralBasis::compute_with_progress(mesh, params, shape, &mut |p| {
-                            if show {
-                                if let Ok(mut s) = status.lock() {
-                                    s[shape] = (p.converged, p.wanted);
-                                    print(&s);
-                                }
+                            if show && let Ok(mut s) = status.lock() {
+                                s[shape] = (p.converged, p.wanted);
+                                print(&s);
                             }
                         })
                     })

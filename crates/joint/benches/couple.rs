@@ -43,6 +43,14 @@
 //! Criterion (full `couple`, setup and diagnostics included, loaded cores,
 //! run back to back): `couple/random/trust_region` 11.0–12.1 ms (median
 //! 11.6), `couple/random/lbfgs` 13.2–14.2 ms (median 13.6).
+//!
+//! Session 4 (the inner step rebuilt around faer's plain products, aligned
+//! preconditioner cores, `CoupledProblem::new` 394 → 138 µs, AVX-512 through
+//! pulp; see `optimize`'s module docs): the optimizer alone 9.63 → 8.24 ms
+//! on seed 1 and 11.38 → 9.69 ms on seed 2 (best of 8 × 20, alternating with
+//! the session's start, same 276/329 products); `examples/inner.rs`
+//! (`CQHB_FULL=1`) times the whole `couple` call against the optimizer
+//! alone.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;

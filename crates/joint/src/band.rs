@@ -31,7 +31,7 @@ pub fn couple_bands(
     params: &CoupleParams,
 ) -> Result<(Vec<Mat<f64>>, Vec<CoupleInfo>), JointError> {
     let k = params.k;
-    if band_size == 0 || k % band_size != 0 {
+    if band_size == 0 || !k.is_multiple_of(band_size) {
         return Err(JointError::InvalidParams(
             "band_size must be positive and divide k",
         ));

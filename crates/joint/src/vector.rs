@@ -374,7 +374,7 @@ pub(crate) fn sub_mul_into(out: &mut [f64], x: &[f64], d: &[f64], y: &[f64]) {
 ///
 /// If $r = 0$ or the lengths do not match.
 pub(crate) fn matmat_add(a: &[f64], x: &[f64], y: &mut [f64], r: usize) {
-    assert!(r > 0 && x.len() % r == 0 && y.len() % r == 0);
+    assert!(r > 0 && x.len().is_multiple_of(r) && y.len().is_multiple_of(r));
     let (m, n) = (y.len() / r, x.len() / r);
     assert_eq!(a.len(), m * n);
     for c in (0..r).step_by(2) {
@@ -440,8 +440,8 @@ impl<const R: usize> WithSimd for Block<'_, R> {
             return;
         }
         let lanes = size_of::<S::f64s>() / size_of::<f64>();
-        // Twelve accumulators per pass (of sixteen AVX2 registers), split
-        // over the right-hand sides.
+        // Twelve accumulators per pass (of sixteen AVX2 registers, 32 with
+        // AVX-512), split over the right-hand sides.
         let max_vectors = 12 / R;
         let mut r0 = 0;
         while r0 + lanes <= m {

@@ -34,10 +34,10 @@ fn main() {
     if let Some(o) = ordering {
         params.ordering = o;
     }
-    if let Some(b) = args.get(1) {
-        if *b > 0 {
-            params.block_size = Some(*b);
-        }
+    if let Some(b) = args.get(1)
+        && *b > 0
+    {
+        params.block_size = Some(*b);
     }
     if let Some(m) = args.get(2).filter(|m| **m > 0) {
         params.max_basis = Some(*m);

@@ -756,10 +756,10 @@ fn refine_separator(g: &Graph, side: &mut [u8], max_side: i64, passes: usize) {
                     }
                     heaps[to].pop();
                 }
-                if let Some(&(gv, v)) = heaps[to].peek() {
-                    if pw[to] + g.vw[v] <= max_side {
-                        cand[to] = Some((gv, v));
-                    }
+                if let Some(&(gv, v)) = heaps[to].peek()
+                    && pw[to] + g.vw[v] <= max_side
+                {
+                    cand[to] = Some((gv, v));
                 }
             }
             let to = match (cand[0], cand[1]) {

@@ -205,15 +205,15 @@ impl Params {
                 "finite, in (0, 1)",
             );
         }
-        if let Shift::Value(s) = self.shift {
-            if !s.is_finite() {
-                return bad("shift", format!("{s}"), "finite");
-            }
+        if let Shift::Value(s) = self.shift
+            && !s.is_finite()
+        {
+            return bad("shift", format!("{s}"), "finite");
         }
-        if let Some(m) = self.max_basis {
-            if m < 2 * self.block() {
-                return bad("max_basis", format!("{m}"), "at least twice the block size");
-            }
+        if let Some(m) = self.max_basis
+            && m < 2 * self.block()
+        {
+            return bad("max_basis", format!("{m}"), "at least twice the block size");
         }
         if self.slice_size == 0 {
             return bad("slice_size", "0".into(), "at least 1");

@@ -108,10 +108,10 @@ pub(crate) fn checked_csc(
                 ));
             }
         }
-        if let Some(&r) = rows.last() {
-            if r >= nrows {
-                return bad(format!("row index {r} out of range in column {c}"));
-            }
+        if let Some(&r) = rows.last()
+            && r >= nrows
+        {
+            return bad(format!("row index {r} out of range in column {c}"));
         }
     }
     if let Some(k) = val.iter().position(|v| !v.is_finite()) {

@@ -63,10 +63,10 @@ fn to_index(
         Some(i) if (0..=i64::from(u32::MAX)).contains(&i) => i,
         _ => return Err(out_of_range(bound.unwrap_or(0))),
     };
-    if let Some(n) = bound {
-        if i as u64 >= n as u64 {
-            return Err(out_of_range(n));
-        }
+    if let Some(n) = bound
+        && i as u64 >= n as u64
+    {
+        return Err(out_of_range(n));
     }
     Ok(i as u32)
 }

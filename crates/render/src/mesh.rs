@@ -223,23 +223,23 @@ pub fn render_scene(
 ) -> Result<Image, RenderError> {
     let mut image = Image::new(params.width, params.height, params.background)?;
     let frame = camera.frame()?;
-    if let Some((lo, hi)) = params.range {
-        if !(lo.is_finite() && hi.is_finite()) {
-            return Err(RenderError::InvalidParameter(format!(
-                "colour range ({lo}, {hi}) is not finite"
-            )));
-        }
+    if let Some((lo, hi)) = params.range
+        && !(lo.is_finite() && hi.is_finite())
+    {
+        return Err(RenderError::InvalidParameter(format!(
+            "colour range ({lo}, {hi}) is not finite"
+        )));
     }
     for m in meshes {
         let n = m.mesh.n_vertices();
-        if let Some(f) = m.field {
-            if f.len() != n {
-                return Err(RenderError::LengthMismatch {
-                    what: "field",
-                    expected: n,
-                    got: f.len(),
-                });
-            }
+        if let Some(f) = m.field
+            && f.len() != n
+        {
+            return Err(RenderError::LengthMismatch {
+                what: "field",
+                expected: n,
+                got: f.len(),
+            });
         }
         if let Some(&index) = m.markers.iter().find(|&&i| i as usize >= n) {
             return Err(RenderError::VertexOutOfRange {

@@ -56,25 +56,25 @@ pub(crate) fn coupling(
             e[(i, j)] = w * x; // E V²
         }
     }
-    if let Some((gs, gt)) = grads {
-        if weight != 0.0 {
-            faer::linalg::matmul::matmul(
-                gs.as_mut(),
-                acc,
-                rows_s.transpose(),
-                e.as_ref(),
-                2.0 * weight,
-                par,
-            );
-            faer::linalg::matmul::matmul(
-                gt.as_mut(),
-                acc,
-                rows_t.transpose(),
-                e.as_ref(),
-                -2.0 * weight,
-                par,
-            );
-        }
+    if let Some((gs, gt)) = grads
+        && weight != 0.0
+    {
+        faer::linalg::matmul::matmul(
+            gs.as_mut(),
+            acc,
+            rows_s.transpose(),
+            e.as_ref(),
+            2.0 * weight,
+            par,
+        );
+        faer::linalg::matmul::matmul(
+            gt.as_mut(),
+            acc,
+            rows_t.transpose(),
+            e.as_ref(),
+            -2.0 * weight,
+            par,
+        );
     }
     value
 }

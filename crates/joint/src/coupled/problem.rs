@@ -772,10 +772,8 @@ fn build_preconditioner(
         n += e.len();
     }
     offsets.push(n);
-    if low_rank {
-        if let Some(p) = build_low_rank(evals, edges, &offsets, k, mu) {
-            return Some(p);
-        }
+    if low_rank && let Some(p) = build_low_rank(evals, edges, &offsets, k, mu) {
+        return Some(p);
     }
     // Gram blocks per edge: RᵀR of both sides and the cross term.
     let grams: Vec<[Mat<f64>; 3]> = edges

@@ -71,10 +71,10 @@ impl Memory {
     }
 
     fn push(&mut self, pair: Pair) {
-        if self.pairs.len() == self.capacity {
-            if let Some(old) = self.pairs.pop_front() {
-                self.spare.push(old);
-            }
+        if self.pairs.len() == self.capacity
+            && let Some(old) = self.pairs.pop_front()
+        {
+            self.spare.push(old);
         }
         self.pairs.push_back(pair);
     }

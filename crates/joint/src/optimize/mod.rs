@@ -264,6 +264,60 @@
 //! runs 120–180 steps per outer iteration; there L-BFGS
 //! ([`Method::Lbfgs`]) is the faster choice. The generic optimizer's default
 //! stays L-BFGS (a cost without an exact Hessian gets a forward difference).
+//!
+//! ## The inner step, measured again (session 4)
+//!
+//! A profile of the inner step (`perf`, random seed 1) put 57 % of the time
+//! in faer's GEMM micro-kernels on $40\times20\times20$ to
+//! $80\times40\times20$ products (44–70 GFLOP/s) and the rest in call
+//! overheads, copies and small loops. Kept:
+//!
+//! - the coupling Hessian as one product with the stacked rows
+//!   $J_e = [R_s, -R_t]$ and two with stored $R_s^\top$, $R_t^\top$ (faer's
+//!   transposed-operand products cost up to 1.6× the plain ones at these
+//!   sizes); the penalty Hessian as $(\Lambda A)^\top Z$ and one product
+//!   $[Z\;A][R;\dot R]$; the projections from a stored $X^\top$: one
+//!   Hessian product 10.9 → 9.7 µs (`examples/inner.rs`);
+//! - the preconditioner cores in 64-byte-aligned storage (the isolated
+//!   kernel 4.4 → 2.35 µs for the 20 cores: misaligned AVX2 loads straddled
+//!   cache lines), all rows of a core in registers, the $E^{-1}$ passes as
+//!   SIMD kernels, a stored $J^\top$;
+//! - `CoupledProblem::new` 394 → 138 µs (one product for the 20 Woodbury
+//!   matrices, their inverses side by side in SIMD lanes: `spd.rs`);
+//! - pulp's AVX-512 backend (workspace `Cargo.toml`): 5 % on top.
+//!
+//! | optimizer only (`examples/count.rs`), best of 8 × 20, alternating | random seed 1 | seed 2 |
+//! |---|---|---|
+//! | session start | 9.63 ms (276 products) | 11.38 ms (329) |
+//! | the changes above, AVX2 | 8.67 ms (276) | 10.20 ms (329) |
+//! | with AVX-512 | 8.24 ms (276) | 9.69 ms (329) |
+//!
+//! Measured and dropped:
+//!
+//! - *the split Hessian*: the preconditioner inverts the model Hessian
+//!   $K$ (coupling Hessian plus $E_j$), so for $\tilde z = Pr = z + N$
+//!   ($N$ the normal part the projection removes)
+//!   $\nabla^2 f[z] = (\nabla^2 f - K)[z] + r - K[N]$, and $K[N]$ costs four
+//!   $k'\times k\times k$ products from cached $R_a^\top R_b X_b$. The product
+//!   fell 10.0 → 9.4 µs, but keeping $N$, $S$ and the recurrence
+//!   $H\delta \leftarrow \beta H\delta - Hz$ cost as much (seed 1/2 9.46/11.12
+//!   against 9.15/10.90 ms, identical counts);
+//! - *a single-precision Woodbury correction* ($E^{-1}v$ and the difference
+//!   in `f64`): $P$ 9.4 → 6.2 µs and random 5–8 % faster, but the error in
+//!   near-degenerate directions ($E$ down to the shift $\delta$) cost
+//!   products on real data: cat-reference ↔ cat-01 1084 → 1441, cat ↔ lion
+//!   623 → 705;
+//! - *replaying a rejected step's truncated CG* (the retry at the same point
+//!   with a quarter of the radius is a prefix of the recorded run, as in
+//!   GLTR): 5 % fewer products on seed 1 (274 → 261), 6 %/18 % on the
+//!   near-isometric seeds, bit-identical results, but storing $\delta_i$ and
+//!   $H\delta_i$ every step cost more than it saved (8.87 against 8.66 ms,
+//!   10.66 against 10.29 ms, same binary);
+//! - a hand-written AVX-512 small GEMM (no faster than faer's kernels),
+//!   cache-line-aligned flat tangent vectors (no change), the polar
+//!   retraction (331/407 products), other radius updates (shrink
+//!   0.15–0.5, growth 1.5–3, thresholds 0.6–0.9: never fewer products on
+//!   both seeds) and inner caps of 15–40 steps (294–493 products).
 
 mod error;
 mod flat;

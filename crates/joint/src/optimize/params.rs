@@ -192,10 +192,10 @@ impl Params {
         if !(ls.armijo > 0.0 && ls.armijo < 1.0) {
             return Err("line_search.armijo must lie in (0, 1)");
         }
-        if let Some(c2) = ls.wolfe {
-            if !(c2 > ls.armijo && c2 < 1.0) {
-                return Err("line_search.wolfe must lie in (armijo, 1)");
-            }
+        if let Some(c2) = ls.wolfe
+            && !(c2 > ls.armijo && c2 < 1.0)
+        {
+            return Err("line_search.wolfe must lie in (armijo, 1)");
         }
         if !(ls.backtrack > 0.0 && ls.backtrack < 1.0) {
             return Err("line_search.backtrack must lie in (0, 1)");

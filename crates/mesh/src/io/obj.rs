@@ -110,19 +110,19 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
             ParseErrorKind::Empty,
         ));
     }
-    if let Some((i, line, face)) = max_index {
-        if i as u64 > positions.len() as u64 {
-            return Err(ParseError::new(
-                FORMAT,
-                Position::Line(line),
-                ParseErrorKind::IndexOutOfRange {
-                    face,
-                    index: i,
-                    n_vertices: positions.len(),
-                    one_based: true,
-                },
-            ));
-        }
+    if let Some((i, line, face)) = max_index
+        && i as u64 > positions.len() as u64
+    {
+        return Err(ParseError::new(
+            FORMAT,
+            Position::Line(line),
+            ParseErrorKind::IndexOutOfRange {
+                face,
+                index: i,
+                n_vertices: positions.len(),
+                one_based: true,
+            },
+        ));
     }
     finish(FORMAT, positions, triangles)
 }

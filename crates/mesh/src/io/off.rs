@@ -41,10 +41,10 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     let mut tokens = first.split_whitespace();
     let keyword = tokens.next().unwrap_or_default();
     check_keyword(keyword, &lines)?;
-    if let Some(t) = tokens.clone().next() {
-        if t.eq_ignore_ascii_case("BINARY") {
-            return Err(lines.error(ParseErrorKind::Unsupported("binary OFF".into())));
-        }
+    if let Some(t) = tokens.clone().next()
+        && t.eq_ignore_ascii_case("BINARY")
+    {
+        return Err(lines.error(ParseErrorKind::Unsupported("binary OFF".into())));
     }
     // Counts either follow the keyword on the same line or stand on the next content line.
     let counts_line;
