@@ -64,6 +64,8 @@ pub mod optimize;
 pub mod procrustes;
 mod scratch;
 mod spd;
+#[cfg(test)]
+mod test_rng;
 mod vector;
 
 pub use cost::Cost;

@@ -442,13 +442,7 @@ mod tests {
     /// with zero scales (rows switched off).
     #[test]
     fn cores_match_cholesky_inverse() {
-        let mut state = 99_u64;
-        let mut rand = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::test_rng::uniform(99);
         for (l, k) in [(1, 1), (5, 3), (13, 7), (40, 6)] {
             let pairs = l * (l + 1) / 2;
             let mut cores = vec![f64::NAN; k * l * l];

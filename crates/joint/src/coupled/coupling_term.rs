@@ -59,22 +59,7 @@ pub(crate) fn coupling(
     if let Some((gs, gt)) = grads
         && weight != 0.0
     {
-        faer::linalg::matmul::matmul(
-            gs.as_mut(),
-            acc,
-            rows_s.transpose(),
-            e.as_ref(),
-            2.0 * weight,
-            par,
-        );
-        faer::linalg::matmul::matmul(
-            gt.as_mut(),
-            acc,
-            rows_t.transpose(),
-            e.as_ref(),
-            -2.0 * weight,
-            par,
-        );
+        add_back_products(rows_s, rows_t, e.as_ref(), 2.0 * weight, gs, gt);
     }
     value
 }
@@ -105,21 +90,28 @@ pub(crate) fn coupling_hessian(
             }
         }
     }
-    let (acc, par) = (faer::Accum::Add, faer::Par::Seq);
-    faer::linalg::matmul::matmul(
-        hs.as_mut(),
-        acc,
-        rows_s.transpose(),
-        e.as_ref(),
-        2.0 * weight,
-        par,
-    );
-    faer::linalg::matmul::matmul(
-        ht.as_mut(),
-        acc,
-        rows_t.transpose(),
-        e.as_ref(),
-        -2.0 * weight,
-        par,
-    );
+    add_back_products(rows_s, rows_t, e.as_ref(), 2.0 * weight, hs, ht);
+}
+
+/// $H_s \mathrel{+}= \alpha R_s^\top Y$, $H_t \mathrel{-}= \alpha R_t^\top Y$: the
+/// back-products of the gradient ($Y = EV^2$) and of the Hessian
+/// ($Y = \dot EV^2$).
+fn add_back_products(
+    rows_s: MatRef<'_, f64>,
+    rows_t: MatRef<'_, f64>,
+    y: MatRef<'_, f64>,
+    alpha: f64,
+    hs: &mut Mat<f64>,
+    ht: &mut Mat<f64>,
+) {
+    for (h, rows, sign) in [(hs, rows_s, 1.0), (ht, rows_t, -1.0)] {
+        faer::linalg::matmul::matmul(
+            h.as_mut(),
+            faer::Accum::Add,
+            rows.transpose(),
+            y,
+            sign * alpha,
+            faer::Par::Seq,
+        );
+    }
 }

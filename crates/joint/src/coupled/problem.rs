@@ -1004,13 +1004,7 @@ mod tests {
     /// and a number of columns that leaves a partial SIMD batch.
     #[test]
     fn low_rank_cores_match_cholesky_route() {
-        let mut state = 2024_u64;
-        let mut rand = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::test_rng::uniform(2024);
         let (k, mu) = (7, 0.8);
         let kps = [11, 13, 12];
         let evals: Vec<Vec<f64>> = kps
@@ -1087,13 +1081,7 @@ mod tests {
     #[test]
     fn low_rank_preconditioner_matches_dense() {
         let (kp, k, l) = (9, 4, 5);
-        let mut state = 12345_u64;
-        let mut rand = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut rand = crate::test_rng::uniform(12345);
         let evals: Vec<Vec<f64>> = (0..2)
             .map(|s| (0..kp).map(|i| (i + s) as f64 / kp as f64).collect())
             .collect();

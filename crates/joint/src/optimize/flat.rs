@@ -112,27 +112,13 @@ impl Scratch {
 
 /// $v \leftarrow \Pi_x(v)$ factor-wise: $V_s \leftarrow V_s - X_s\operatorname{sym}(X_s^\top V_s)$.
 pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &mut Scratch) {
-    for (s, a) in x.iter().enumerate() {
-        let p = a.ncols();
-        let sym = &mut scratch.small[s];
-        matmul(
-            MatMut::from_column_major_slice_mut(sym, p, p),
-            Accum::Replace,
-            a.as_ref().transpose(),
-            layout.factor(v, s),
-            1.0,
-            Par::Seq,
-        );
-        symmetrize(sym, p);
-        matmul(
-            layout.factor_mut(v, s),
-            Accum::Add,
-            a.as_ref(),
-            MatRef::from_column_major_slice(sym, p, p),
-            -1.0,
-            Par::Seq,
-        );
-    }
+    project_with(
+        layout,
+        x,
+        |s| x[s].as_ref().transpose(),
+        v,
+        &mut scratch.small,
+    );
 }
 
 /// [`project`] at the point last given to [`Scratch::set_point`] (`x`):
@@ -145,13 +131,28 @@ pub(crate) fn project_at_point(
     v: &mut [f64],
     scratch: &mut Scratch,
 ) {
-    for (s, (a, t)) in x.iter().zip(&scratch.transposed).enumerate() {
+    let Scratch {
+        small, transposed, ..
+    } = scratch;
+    project_with(layout, x, |s| transposed[s].as_ref(), v, small);
+}
+
+/// The projection with $X_s^\top$ given by `xt` (a view of $X_s$ or a
+/// stored transpose) and the $p\times p$ buffers `small`.
+fn project_with<'t>(
+    layout: &Layout,
+    x: &[Mat<f64>],
+    xt: impl Fn(usize) -> MatRef<'t, f64>,
+    v: &mut [f64],
+    small: &mut [Vec<f64>],
+) {
+    for (s, a) in x.iter().enumerate() {
         let p = a.ncols();
-        let sym = &mut scratch.small[s];
+        let sym = &mut small[s];
         matmul(
             MatMut::from_column_major_slice_mut(sym, p, p),
             Accum::Replace,
-            t.as_ref(),
+            xt(s),
             layout.factor(v, s),
             1.0,
             Par::Seq,
