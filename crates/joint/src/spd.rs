@@ -31,6 +31,18 @@
 
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
+/// Runs `op` at AVX2 width where the CPU has it, even with AVX-512: the
+/// kernels here are tuned for four lanes (4×4 register transposes, batches
+/// of four triangles that stay in L1; at eight lanes a batch is 52 KB and
+/// `CoupledProblem::new` measured 230–245 against 180–205 µs).
+fn at_avx2_width<Op: WithSimd>(op: Op) -> Op::Output {
+    #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
+    if let Some(simd) = faer::traits::pulp::x86::V3::try_new() {
+        return Simd::vectorize(simd, op);
+    }
+    Arch::new().dispatch(op)
+}
+
 /// Index of entry $(a, b)$, $a \ge b$, of the packed lower triangle of an
 /// $l\times l$ matrix (column-major: column $b$ holds rows $b..l$).
 #[inline(always)]
@@ -86,7 +98,7 @@ pub(crate) fn pair_products(jt: &faer::Mat<f64>, b0: usize, b1: usize, out: &mut
             }
         }
     }
-    Arch::new().dispatch(Op(jt, b0, b1, out));
+    at_avx2_width(Op(jt, b0, b1, out));
 }
 
 /// `dst[j s + i]` $\leftarrow$ `src[j + i k]` for $j < k$, $i < m$: the
@@ -134,7 +146,7 @@ pub(crate) fn transpose_into(src: &[f64], k: usize, m: usize, dst: &mut [f64], s
             }
         }
     }
-    Arch::new().dispatch(Op(src, k, m, dst, s));
+    at_avx2_width(Op(src, k, m, dst, s));
 }
 
 /// Replaces the $k$ matrices $H_j$ at the start of `buf` by the Woodbury
@@ -160,7 +172,7 @@ pub(crate) fn transpose_into(src: &[f64], k: usize, m: usize, dst: &mut [f64], s
 pub(crate) fn woodbury_cores(buf: &mut [f64], s: &[f64], l: usize, k: usize) -> bool {
     assert_eq!(buf.len(), k * l * l);
     assert_eq!(s.len(), k * l);
-    Arch::new().dispatch(Cores { buf, s, l, k })
+    at_avx2_width(Cores { buf, s, l, k })
 }
 
 struct Cores<'a> {
