@@ -5,7 +5,8 @@
 //!
 //! The crate is compiled for the baseline target (SSE2), so plain loops
 //! run two lanes wide; these kernels dispatch at run time to the widest
-//! instruction set `pulp` (faer's SIMD layer) finds, with fused
+//! instruction set `pulp` (faer's SIMD layer) finds (AVX-512 with the
+//! workspace's `x86-v4` feature, else AVX2 + FMA), with fused
 //! multiply-adds and four independent accumulators. On the bench problem
 //! ($n = 1600$) one fused update-and-dot pass takes about a quarter of the
 //! time of the SSE2 loop it replaces.

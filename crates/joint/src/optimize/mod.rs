@@ -297,7 +297,7 @@
 //! - *the split Hessian*: the preconditioner inverts the model Hessian
 //!   $K$ (coupling Hessian plus $E_j$), so for $\tilde z = Pr = z + N$
 //!   ($N$ the normal part the projection removes)
-//!   $\nabla^2 f[z] = (\nabla^2 f - K)[z] + r - K[N]$, and $K[N]$ costs four
+//!   $\nabla^2 f\,z = (\nabla^2 f - K)\,z + r - KN$, and $KN$ costs four
 //!   $k'\times k\times k$ products from cached $R_a^\top R_b X_b$. The product
 //!   fell 10.0 → 9.4 µs, but keeping $N$, $S$ and the recurrence
 //!   $H\delta \leftarrow \beta H\delta - Hz$ cost as much (seed 1/2 9.46/11.12
