@@ -962,6 +962,8 @@ fn build_low_rank(
             rows_t: jt,
             rows,
             inv_diag,
+            // A fresh copy, not the work buffer itself: measured 1–2 % faster
+            // per application (placement against the other hot data).
             cores: crate::vector::Aligned::from_slice(&cores),
         },
         scratch: Reuse::new(),
