@@ -29,25 +29,20 @@ pub(crate) struct Aligned {
 }
 
 impl Aligned {
-    /// `len` zeros, aligned.
-    pub(crate) fn zeros(len: usize) -> Self {
+    /// A copy of `values`, aligned.
+    pub(crate) fn from_slice(values: &[f64]) -> Self {
         let pad = ALIGN / size_of::<f64>();
-        let buf = vec![0.0; len + pad];
+        let mut buf = vec![0.0; values.len() + pad];
         // Elements to skip to the first 64-byte boundary (the allocation is
         // 8-byte aligned, so this is exact).
         let misalignment = (buf.as_ptr() as usize % ALIGN) / size_of::<f64>();
+        let start = (pad - misalignment) % pad;
+        buf[start..start + values.len()].copy_from_slice(values);
         Self {
             buf,
-            start: (pad - misalignment) % pad,
-            len,
+            start,
+            len: values.len(),
         }
-    }
-
-    /// A copy of `values`, aligned.
-    pub(crate) fn from_slice(values: &[f64]) -> Self {
-        let mut out = Self::zeros(values.len());
-        out.copy_from_slice(values);
-        out
     }
 }
 

@@ -924,7 +924,7 @@ fn build_low_rank(
     // (153 against 137 µs; the sweeps' batch buffer then reuses their
     // memory, but the cause was not pinned down).
     let pairs = l * (l + 1) / 2;
-    let mut cores = crate::vector::Aligned::zeros(k * l * l);
+    let mut cores = vec![0.0; k * l * l];
     let jt = rows.transpose().to_owned();
     let most = (PAIR_CHUNK + l).min(pairs);
     let mut products = vec![0.0; n * most];
