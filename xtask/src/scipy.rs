@@ -96,7 +96,11 @@ mod tests {
     #[test]
     fn reference_runs_on_a_small_sphere() -> Result<()> {
         if !available() {
-            println!("skipped: python3 with scipy not found");
+            cqhb_testdata::skip(
+                cqhb_testdata::Need::Python,
+                "the scipy reference on a small sphere",
+                "python3 with scipy not found",
+            );
             return Ok(());
         }
         let root = std::env::temp_dir().join(format!("cqhb-scipy-test-{}", std::process::id()));

@@ -26,14 +26,7 @@ fn outputs_round_trip_and_numpy_reads_them() {
     assert_eq!(json["eigenvalues"].as_array().unwrap().len(), 7);
     assert!(json["timings_s"]["total"].as_f64().unwrap() >= 0.0);
 
-    let has_numpy = std::process::Command::new("python3")
-        .args(["-c", "import numpy"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !has_numpy {
-        eprintln!("skipping the numpy read-back: python3 with numpy is not available");
-    } else {
+    if cqhb_testdata::python_or_skip(&["numpy"], "the numpy read-back of evals.npy/evecs.npy") {
         let script = format!(
             "import numpy as np; v = np.load('{}'); e = np.load('{}'); \
              assert v.shape == (162, 7) and v.dtype == np.float64 and e.shape == (7,); \

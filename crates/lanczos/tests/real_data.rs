@@ -18,11 +18,9 @@ fn lanczos(k: usize) -> Params {
 fn real_meshes_converge_with_small_residuals() {
     let data = cqhb_testdata::data_or_skip!();
     for name in ["tosca-iso/cat0.off", "misc/camel_b.obj"] {
-        let path = data.join(name);
-        if !path.exists() {
-            eprintln!("skipping {name}: not in the data folder");
+        let Some(path) = cqhb_testdata::data_file(&data, name) else {
             continue;
-        }
+        };
         let mesh = cqhb_mesh::io::read_path(&path, None).unwrap();
         let lap = common::laplacian(&mesh);
         let p = common::pencil(&lap);
@@ -42,11 +40,9 @@ fn real_meshes_converge_with_small_residuals() {
 #[test]
 fn decimated_knight_agrees_with_dense() {
     let data = cqhb_testdata::data_or_skip!();
-    let path = data.join("misc/decimated-knight.off");
-    if !path.exists() {
-        eprintln!("skipping: decimated-knight.off is not in the data folder");
+    let Some(path) = cqhb_testdata::data_file(&data, "misc/decimated-knight.off") else {
         return;
-    }
+    };
     let mesh = cqhb_mesh::io::read_path(&path, None).unwrap();
     let lap = common::laplacian(&mesh);
     let p = common::pencil(&lap);
@@ -71,11 +67,9 @@ fn decimated_knight_agrees_with_dense() {
 #[test]
 fn cat0_agrees_with_scipy_to_1e8() {
     let data = cqhb_testdata::data_or_skip!();
-    let path = data.join("tosca-iso/cat0.off");
-    if !path.exists() {
-        eprintln!("skipping: tosca-iso/cat0.off is not in the data folder");
+    let Some(path) = cqhb_testdata::data_file(&data, "tosca-iso/cat0.off") else {
         return;
-    }
+    };
     let reference: Vec<f64> = std::fs::read_to_string(
         cqhb_testdata::workspace_root().join("fixtures/reference/cat0-k50-scipy.txt"),
     )

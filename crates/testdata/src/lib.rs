@@ -9,6 +9,14 @@
 //! 3. otherwise `None`, and tests skip with a printed message
 //!    ([`data_or_skip!`]).
 //!
+//! A skip must never hide a missing input where the input is promised: with
+//! `CQHB_REQUIRE_DATA=1` ([`REQUIRE_DATA_ENV`], set by CI) every real-data
+//! test *fails* instead of skipping when the data folder or one of its files
+//! is absent, and with `CQHB_REQUIRE_PYTHON=1` ([`REQUIRE_PYTHON_ENV`]) every
+//! comparison with numpy or scipy fails when `python3` cannot import them.
+//! Tests route every skip through [`skip`] (or the macros over it), so the
+//! rule holds in one place.
+//!
 //! [`CATALOGUE`] lists every mesh there with its vertex and face counts, read
 //! independently from the files' headers (`OFF`) or by counting `v`/`f`
 //! lines (`OBJ`).
@@ -19,6 +27,68 @@ use std::path::PathBuf;
 
 /// Environment variable naming the data folder.
 pub const DATA_ENV: &str = "CQHB_DATA";
+
+/// Environment variable that turns every missing-data skip into a failure.
+pub const REQUIRE_DATA_ENV: &str = "CQHB_REQUIRE_DATA";
+
+/// Environment variable that turns every missing-numpy/scipy skip into a failure.
+pub const REQUIRE_PYTHON_ENV: &str = "CQHB_REQUIRE_PYTHON";
+
+/// What a test needs and may lack, for [`skip`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Need {
+    /// The shared data folder or a file in it ([`REQUIRE_DATA_ENV`]).
+    Data,
+    /// `python3` with numpy or scipy ([`REQUIRE_PYTHON_ENV`]).
+    Python,
+}
+
+/// Whether the environment variable `name` is set to something other than
+/// empty or `0`.
+pub fn required(name: &str) -> bool {
+    std::env::var_os(name).is_some_and(|v| !v.is_empty() && v != "0")
+}
+
+/// Records that a test (or part of one) cannot run for want of `need`:
+/// prints `skipping {what}: {why}` to stderr, or panics with that message
+/// when the matching `CQHB_REQUIRE_*` variable is set.
+///
+/// # Panics
+/// When the input is required (see the crate docs).
+pub fn skip(need: Need, what: &str, why: &str) {
+    let var = match need {
+        Need::Data => REQUIRE_DATA_ENV,
+        Need::Python => REQUIRE_PYTHON_ENV,
+    };
+    assert!(
+        !required(var),
+        "{what}: {why}, and {var} is set: required inputs must be present"
+    );
+    eprintln!("skipping {what}: {why}");
+}
+
+/// Whether `python3` imports every module of `modules` (e.g. `["numpy"]`);
+/// when it does not, [`skip`]s `what` (a failure under
+/// `CQHB_REQUIRE_PYTHON=1`) and returns `false`.
+///
+/// # Panics
+/// When python is required and missing (see [`skip`]).
+pub fn python_or_skip(modules: &[&str], what: &str) -> bool {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", &format!("import {}", modules.join(", "))])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        skip(
+            Need::Python,
+            what,
+            &format!("python3 with {} is not available", modules.join(" and ")),
+        );
+    }
+    ok
+}
 
 /// The shared data folder, if there is one (see the crate docs).
 ///
@@ -45,22 +115,41 @@ pub fn fixtures_dir() -> PathBuf {
     workspace_root().join("fixtures")
 }
 
-/// The data folder, or `return` from the calling test after printing that it skips.
+/// The data folder, or `return` from the calling test after printing that it
+/// skips (a failure under `CQHB_REQUIRE_DATA=1`, see [`skip`]).
 #[macro_export]
 macro_rules! data_or_skip {
     () => {
         match $crate::data_dir() {
             Some(d) => d,
             None => {
-                eprintln!(
-                    "skipping {}: no shared data (set {} or put it at ../shared/data)",
+                $crate::skip(
+                    $crate::Need::Data,
                     module_path!(),
-                    $crate::DATA_ENV
+                    &format!(
+                        "no shared data (set {} or put it at ../shared/data)",
+                        $crate::DATA_ENV
+                    ),
                 );
                 return;
             }
         }
     };
+}
+
+/// `data.join(rel)` when that file exists; otherwise [`skip`]s (a failure
+/// under `CQHB_REQUIRE_DATA=1`) and returns `None`.
+///
+/// # Panics
+/// When data is required and the file is missing.
+pub fn data_file(data: &std::path::Path, rel: &str) -> Option<PathBuf> {
+    let path = data.join(rel);
+    if path.exists() {
+        Some(path)
+    } else {
+        skip(Need::Data, rel, "not in the data folder");
+        None
+    }
 }
 
 /// Every mesh of the shared data: path relative to the data folder, vertex count, face count.

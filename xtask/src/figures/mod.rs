@@ -129,10 +129,7 @@ mod tests {
     /// Every figure's pipeline runs (quick) and writes a non-empty PNG.
     #[test]
     fn quick_run_writes_every_figure() {
-        let Some(data) = cqhb_testdata::data_dir() else {
-            println!("skipped: no shared data");
-            return;
-        };
+        let data = cqhb_testdata::data_or_skip!();
         let out = std::env::temp_dir().join(format!("cqhb-figures-{}", std::process::id()));
         let figs = run(
             &data,
