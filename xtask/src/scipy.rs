@@ -4,7 +4,7 @@
 //! interleaved with cqhb's stage so that both see the same machine state.
 //!
 //! The matrices go through Matrix Market files written by
-//! `cqhb_laplacian::write_outputs`; the shift is cqhb's automatic one, and
+//! `cqhb_io::laplacian_dir::write`; the shift is cqhb's automatic one, and
 //! the tolerance 10⁻¹² (scipy's time hardly depends on it: 0.83–1.02 s
 //! for tolerances 10⁻⁶–10⁻¹² on the 10,242-vertex icosphere, k = 50, all
 //! with backward errors ≤ 2·10⁻¹⁵).
@@ -14,7 +14,7 @@ use std::process::Command;
 
 use anyhow::{Context, Result, bail};
 use cqhb_lanczos::{MassMatrix, Pencil, Shift, resolve_shift};
-use cqhb_laplacian::{Mass, assemble, write_outputs};
+use cqhb_laplacian::{Mass, assemble};
 use serde_json::Value;
 
 /// The Python side: prints one JSON line with the best time of `reps`
@@ -52,7 +52,7 @@ pub fn prepare(root: &Path, level: u32) -> Result<(PathBuf, f64)> {
     let dir = root.join(format!("ico{level}"));
     let mesh = cqhb_mesh::synthetic::icosphere(level)?;
     let (lap, info) = assemble(&mesh, &cqhb_laplacian::Params::default())?;
-    write_outputs(&dir, &lap, &info)?;
+    cqhb_io::laplacian_dir::write(&dir, &lap, &info)?;
     let mass = match &lap.mass {
         Mass::Diagonal(d) => MassMatrix::Diagonal(d),
         Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),

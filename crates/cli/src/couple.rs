@@ -300,15 +300,15 @@ pub fn write_outputs(
         };
         write(
             format!("coupled_{i}.npy"),
-            cqhb_lanczos::npy::encode_matrix(phi.as_ref()),
+            cqhb_io::npy::encode_matrix(phi.as_ref()),
         )?;
         write(
             format!("coeffs_{i}.npy"),
-            cqhb_lanczos::npy::encode_matrix(a.as_ref()),
+            cqhb_io::npy::encode_matrix(a.as_ref()),
         )?;
         write(
             format!("evals_{i}.npy"),
-            cqhb_lanczos::npy::encode_vector(basis.values()),
+            cqhb_io::npy::encode_vector(basis.values()),
         )?;
     }
     if let Value::Object(m) = &mut report {

@@ -3,9 +3,7 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{Context, Result};
-use cqhb_lanczos::{
-    MassMatrix, Params, Pencil, Progress, Shift, solve_with_progress, write_outputs,
-};
+use cqhb_lanczos::{MassMatrix, Params, Pencil, Progress, Shift, solve_with_progress};
 use cqhb_laplacian::{Mass, assemble};
 
 use crate::args::EigsArgs;
@@ -48,6 +46,6 @@ pub fn run(args: EigsArgs) -> Result<()> {
         eprintln!();
     }
     let eigen = result.with_context(|| format!("{name}: eigensolve"))?;
-    write_outputs(&args.out, &eigen)?;
+    cqhb_io::eigs_dir::write(&args.out, &eigen)?;
     Ok(())
 }

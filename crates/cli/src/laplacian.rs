@@ -1,7 +1,7 @@
 //! `cqhb laplacian`: the cotangent stiffness and mass matrices of a mesh.
 
 use anyhow::{Context, Result};
-use cqhb_laplacian::{DegeneratePolicy, Params, assemble, write_outputs};
+use cqhb_laplacian::{DegeneratePolicy, Params, assemble};
 
 use crate::args::LaplacianArgs;
 
@@ -19,6 +19,6 @@ pub fn run(args: LaplacianArgs) -> Result<()> {
     };
     let (lap, info) = assemble(&mesh, &params)
         .with_context(|| format!("{}: cannot assemble the Laplacian", args.mesh.display()))?;
-    write_outputs(&args.out, &lap, &info)?;
+    cqhb_io::laplacian_dir::write(&args.out, &lap, &info)?;
     Ok(())
 }

@@ -97,6 +97,7 @@ fn is_input_error(e: &anyhow::Error) -> bool {
             || c.is::<cqhb_mesh::MeshError>()
             || c.is::<cqhb_mesh::synthetic::SyntheticError>()
             || c.is::<cqhb_laplacian::LaplacianError>()
+            || c.is::<cqhb_io::Error>()
             || c.is::<cqhb_render::RenderError>()
             || c.downcast_ref::<cqhb_lanczos::EigenError>()
                 .is_some_and(is_input_eigen_error)

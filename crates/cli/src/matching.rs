@@ -97,11 +97,11 @@ pub fn run(args: MatchArgs) -> Result<()> {
     cqhb_mesh::corr::write_index_list(args.out.join("p2p_21.txt"), &p2p, IndexBase::Zero)?;
     cqhb_mesh::io::write_atomic(
         &args.out.join("p2p_21.npy"),
-        &cqhb_lanczos::npy::encode_indices(&m.p2p_21),
+        &cqhb_io::npy::encode_indices(&m.p2p_21),
     )?;
     cqhb_mesh::io::write_atomic(
         &args.out.join("fmap_12.npy"),
-        &cqhb_lanczos::npy::encode_matrix(m.fmap_12.as_ref()),
+        &cqhb_io::npy::encode_matrix(m.fmap_12.as_ref()),
     )?;
     let report = json!({
         "parameters": {

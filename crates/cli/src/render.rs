@@ -25,7 +25,7 @@ pub fn read_field(path: &std::path::Path, column: usize, n: usize) -> Result<Vec
     let bytes = std::fs::read(path)
         .with_context(|| format!("{name}: cannot read the field"))
         .map_err(|e| input_error!("{e:#}"))?;
-    let (shape, data) = cqhb_lanczos::npy::decode(&bytes)
+    let (shape, data) = cqhb_io::npy::decode(&bytes)
         .ok_or_else(|| input_error!("{name}: not a little-endian float64 C-order .npy file"))?;
     let (rows, cols) = match shape.as_slice() {
         [r] => (*r, 1),

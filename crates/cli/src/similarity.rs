@@ -93,7 +93,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)?;
     cqhb_mesh::io::write_atomic(
         &args.out.join("dissimilarity.npy"),
-        &cqhb_lanczos::npy::encode_matrix(d.as_ref()),
+        &cqhb_io::npy::encode_matrix(d.as_ref()),
     )?;
     let mut csv = String::new();
     for i in 0..n {

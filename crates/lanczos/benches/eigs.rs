@@ -1,27 +1,12 @@
 //! `cargo bench -p cqhb-lanczos`: the k smallest eigenpairs of the
-//! barycentric cotangent Laplacian of icospheres, residual ≤ 1e-10.
-//! Targets (issue #4): ≤ 0.3× scipy's `eigsh` shift-invert (ARPACK +
-//! SuperLU, OpenBLAS 1 thread, same W.mtx/D.mtx) for k = 50, ≤ 0.2× for
-//! k = 200, in the same session on this 2-core machine.
+//! barycentric cotangent Laplacian of icospheres (10,242 vertices with
+//! k = 50; 40,962 vertices with k = 50 and k = 200; residual ≤ 1e-10) and
+//! the factorization of the larger pencil.
 //!
-//! Measured by `cargo xtask bench --scipy` (each round: cqhb's best of
-//! three in a child process, then scipy's best of three on the same
-//! Matrix Market files and shift; 2 vCPUs, nothing else running; session 3):
-//!
-//! | case | cqhb | scipy, same rounds | ratio per round |
-//! |---|---|---|---|
-//! | 10,242 V, k = 50 | 0.166–0.205 s | 0.568–0.602 s | 0.29 / 0.36 / 0.28 |
-//! | 40,962 V, k = 50 | 1.01–1.05 s | 4.77–5.43 s | 0.21 / 0.22 / 0.19 |
-//! | 40,962 V, k = 200 | 5.13 s | 27.7 s (one run) | 0.19 |
-//!
-//! Before this session's interleaved supernodal solve (`supernodal_solve`)
-//! the same cases took 0.22–0.31 s, 1.30–1.37 s and 5.1–5.9 s. Where the
-//! time goes now (`Info::profile`, 10,242 V, k = 50, 0.17–0.19 s): block
-//! solves (264 in 33 blocks of 8) 0.052–0.06 s, orthogonalization
-//! 0.061–0.067 s, restarts 0.021 s, residuals 0.010 s, factorizations
-//! 0.024 s (AMD 5 ms, two numeric $LDL^\top$ of 9 ms: the shift and the
-//! inertia check). The machine's speed drifts by up to 1.7× within an
-//! hour, so only ratios from one round compare.
+//! The comparison with scipy's `eigsh` (ARPACK + SuperLU shift-invert on
+//! the same Matrix Market files and shift) is `cargo xtask bench --scipy`;
+//! the targets of issue #4 (≤ 0.3× scipy's time for k = 50, ≤ 0.2× for
+//! k = 200) and the results are in `docs/PERFORMANCE-lanczos.md`.
 #![allow(clippy::unwrap_used)]
 
 use std::time::Duration;

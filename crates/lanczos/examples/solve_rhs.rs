@@ -2,8 +2,8 @@
 //! `cargo run --release -p cqhb-lanczos --example solve_rhs -- MESH [WIDTH [REPS [ORDERING]]]`.
 //!
 //! `MESH` is an icosphere level or a mesh path; `ORDERING` is `amd`
-//! (default), `nd`, `ls` or `nd:leaf=128,imb=20,...` (see
-//! `examples/common/mod.rs`). Prints the factor length, the minimum
+//! (default) or `natural`, and with `--features nested-dissection` also
+//! `nd`, `ls` or `nd:leaf=128,imb=20,...` (see `examples/common/mod.rs`). Prints the factor length, the minimum
 //! symbolic (ordering included) and numeric factorization times over
 //! `REPS` repetitions, and the minimum solve times, the crate's
 //! interleaved solve alternated with faer's (checked equal to 1e-12).

@@ -2,7 +2,8 @@
 //! `cargo run --release --example sweep -p cqhb-lanczos -- MESH K [BLOCK [BASIS [SLICE]]] [ORDERING]`.
 //!
 //! `MESH` is an icosphere level or a mesh path; `ORDERING` (a trailing
-//! non-numeric argument) is `amd`, `nd`, `ls` or `nd:leaf=128,...` (see
+//! non-numeric argument) is `amd` or `natural`, with `--features
+//! nested-dissection` also `nd`, `ls` or `nd:leaf=128,...` (see
 //! `examples/common/mod.rs`); default: the library's default.
 #![allow(clippy::print_stdout, clippy::unwrap_used)]
 

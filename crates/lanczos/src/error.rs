@@ -79,12 +79,4 @@ pub enum EigenError {
         /// Eigenvalues found in the interval.
         found: usize,
     },
-    /// Writing an output file failed.
-    #[error("cannot write {path}: {message}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The operating system's message.
-        message: String,
-    },
 }

@@ -15,7 +15,7 @@ use crate::shift_invert::{Factorization, Ordering};
 
 /// The inertia $(\nu_-, \nu_0, \nu_+)$ of $A - \sigma B$: the numbers of
 /// eigenvalues of the pencil below, at and above $\sigma$.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Inertia {
     /// Negative pivots: eigenvalues below $\sigma$.
     pub negative: usize,

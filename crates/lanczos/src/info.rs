@@ -3,8 +3,7 @@
 use crate::inertia::Inertia;
 
 /// Which solver produced the result.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// The dense generalized eigensolver.
     Dense,
@@ -14,9 +13,21 @@ pub enum Method {
     Slicing,
 }
 
+impl Method {
+    /// The lower-case name: `dense`, `lanczos` or `slicing` (as in
+    /// `eigs.json`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dense => "dense",
+            Method::Lanczos => "lanczos",
+            Method::Slicing => "slicing",
+        }
+    }
+}
+
 /// One inertia check: Sylvester's law counted `expected` eigenvalues in
 /// $[\mathrm{lo}, \mathrm{hi})$ and the solver had found `found` there.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InertiaCheck {
     /// Lower end (a shift where the inertia was taken, or $-\infty$ when
     /// the count below it is known to be 0).
@@ -31,7 +42,7 @@ pub struct InertiaCheck {
 
 /// Where the iteration's time went (seconds, all shifts together): a
 /// coarse profile, measured with `Instant` around each phase.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Profile {
     /// Operator applications $T F = (A - \sigma B)^{-1} B F$ (the
     /// multi-right-hand-side triangular solves).
@@ -46,7 +57,7 @@ pub struct Profile {
 }
 
 /// Diagnostics of [`solve`](crate::solve).
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone)]
 pub struct Info {
     /// The solver used.
     pub method: Method,

@@ -10,25 +10,31 @@
 //!   $B$ inner product with eigenvalues $\theta = 1/(\lambda - \sigma)$; the
 //!   eigenvalues nearest $\sigma$ are the $\theta$ largest in modulus.
 //!   $A - \sigma B = P L D L^\top P^\top$ is factored once by faer's sparse
-//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]; a graph
-//!   nested dissection, [`Ordering::NestedDissection`], is available and
-//!   measured there); the
+//!   supernodal $LDL^\top$ with an AMD ordering ([`Factorization`]); the
 //!   symbolic part is reusable across shifts and meshes of one connectivity
-//!   ([`Factorization::refactor`]). The block solves run over faer's
+//!   ([`Factorization::refactor`]). A graph nested dissection is available
+//!   behind the `nested-dissection` feature; it loses to AMD on real
+//!   meshes (see [`Ordering`]). The block solves run over faer's
 //!   supernodal factor with the right-hand sides interleaved by rows of
-//!   eight ([`Factorization::solve_in_place`]: 1.4–2× faster than faer's
-//!   column-major solve on mesh factors).
+//!   eight ([`Factorization::solve_in_place`]), which on mesh factors is
+//!   1.4–2× faster than faer's column-major solve.
 //! - **Block Krylov–Schur** (block Lanczos with thick restart), full
 //!   $B$-reorthogonalization by BLAS-3 classical Gram–Schmidt (repeated
 //!   until a pass removes little) and SVQB with rank-deficiency handling,
 //!   locking of converged pairs. A Gram–Schmidt update is skipped for a
 //!   segment of the basis whose coefficients are all below $10^{-12}$
-//!   relative (measured: after the local pass the active basis is
-//!   orthogonal to $10^{-15}$–$10^{-12}$, the locked vectors only to
-//!   $10^{-9}$, so the update runs mostly against the locked vectors;
-//!   $\Phi^\top B \Phi = I$ to $8 \cdot 10^{-13}$ on the 40,962-vertex
-//!   icosphere). [`Info::profile`] reports where the time went. Blocks find all copies of a repeated
-//!   eigenvalue up to the block size; more are caught by the inertia check.
+//!   relative: the recurrence keeps the active basis orthogonal to nearly
+//!   rounding level, so the updates run mostly against the locked vectors,
+//!   and the result stays $B$-orthonormal to about $10^{-12}$.
+//!   [`Info::profile`] reports where the time went. Blocks find all copies
+//!   of a repeated eigenvalue up to the block size; more are caught by the
+//!   inertia check. Why our own solver rather than faer's
+//!   `partial_self_adjoint_eigen` (single-vector Krylov–Schur): on the
+//!   symmetric icosphere faer's solver reported all pairs converged while
+//!   missing copies of repeated eigenvalues, and on a slightly jittered
+//!   sphere it did not finish in minutes where this one takes seconds;
+//!   its tolerance is also absolute in units of $\theta$, not a backward
+//!   error.
 //! - **Convergence** is declared on the true residual, as the normwise
 //!   backward error
 //!   $$\eta(\lambda, \phi) = \frac{\lVert A\phi - \lambda B\phi\rVert_2}{(\lVert A\rVert_1 + |\lambda|\,\lVert B\rVert_1)\,\lVert\phi\rVert_2} \le \texttt{tolerance}$$
@@ -97,10 +103,17 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! # Output
+//! # Files
 //!
-//! [`write_outputs`] writes `evals.npy`, `evecs.npy` and `eigs.json` for the
-//! CLI; [`npy`] is the `.npy` v1.0 writer.
+//! This crate computes; it writes no files. The `.npy` arrays and the
+//! `eigs.json` report of `cqhb eigs` are written by `cqhb-io`
+//! (`cqhb_io::eigs_dir`, `cqhb_io::npy`).
+//!
+//! # Features
+//!
+//! - `nested-dissection` (off): the `ordering` module and
+//!   `Ordering::NestedDissection`, a multilevel nested-dissection ordering
+//!   kept for experiments.
 #![deny(missing_docs)]
 
 mod block_lanczos;
@@ -109,10 +122,9 @@ mod error;
 pub mod inertia;
 mod info;
 mod kernels;
-pub mod npy;
 mod operator;
+#[cfg(feature = "nested-dissection")]
 pub mod ordering;
-mod output;
 mod params;
 mod pencil;
 mod residual;
@@ -128,8 +140,8 @@ pub use error::EigenError;
 pub use inertia::{Inertia, count_below};
 pub use info::{InertiaCheck, Info, Method, Profile};
 pub use operator::{Operator, PencilOperator};
+#[cfg(feature = "nested-dissection")]
 pub use ordering::{NestedDissectionParams, SeparatorMethod, nested_dissection};
-pub use output::{EIGS_JSON, EVALS_FILE, EVECS_FILE, report_json, write_outputs};
 pub use params::{
     AUTO_SHIFT_FACTOR, DEFAULT_BLOCK_SIZE, DEFAULT_DENSE_THRESHOLD, DEFAULT_K,
     DEFAULT_MAX_RESTARTS, DEFAULT_SLICE_SIZE, DEFAULT_SLICE_THRESHOLD, DEFAULT_TOLERANCE,

@@ -57,20 +57,15 @@
 //! Deterministic: the only randomness is a SplitMix64 stream seeded by
 //! [`NestedDissectionParams::seed`].
 //!
-//! # Measurements
+//! # Why it is not the default
 //!
-//! See [`Ordering::NestedDissection`](crate::Ordering::NestedDissection)
-//! for the table (icospheres of 10K–164K vertices, the armadillo, the
-//! Sumner camel, a TOSCA shape). In short: on icospheres the factor is
-//! 11–27 % shorter than AMD's, on real meshes 20–33 % longer, and the
-//! ordering (0.17 s for 40,962 vertices on the 2-core development machine,
-//! against 0.03 s for faer's AMD with its symbolic analysis) costs more
-//! than the shorter factor saves in a full eigensolve, so AMD stays the
-//! default. Tuning, measured on the 40K icosphere (factor length; default
-//! 2,651,399): leaf size 100: 2,610,478, 400: 2,636,906; imbalance 5 %:
-//! 2,675,346, 40 %: 2,634,926; coarsening to 200: 2,639,955; two
-//! separators per part: 2,571,023 (ordering 0.29 s); two growing seeds:
-//! 2,719,663.
+//! On icospheres the factor is 11–27 % shorter than AMD's, on real meshes
+//! 20–33 % longer, and computing the ordering costs about six times AMD
+//! with its symbolic analysis, more than the shorter factor saves in a
+//! full eigensolve; no tuning of the parameters closed the gap on real
+//! meshes. So AMD stays the default and this module is compiled only with
+//! the `nested-dissection` feature. Measurements:
+//! `docs/PERFORMANCE-lanczos.md`.
 
 use std::collections::BinaryHeap;
 

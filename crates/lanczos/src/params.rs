@@ -80,14 +80,13 @@ pub struct Params {
     /// chosen from $k$ as
     /// $b = \min(\max(8 \lfloor k/64 \rfloor, 8), 24)$, i.e. 8 for
     /// $k < 128$, 16 for $128 \le k < 192$, 24 above; with spectrum
-    /// slicing, 8 (measured fastest: 10,242-vertex icosphere, $k = 400$,
-    /// 3.8–4.1 s with $b = 8$ against 5.2–6.1 s with $b = 16$)
+    /// slicing, 8, whose slices are small
     /// ([`DEFAULT_BLOCK_SIZE`], [`MAX_AUTO_BLOCK_SIZE`]). A larger $k$ needs
     /// a larger basis, whose orthogonalization and restart products are
     /// BLAS-3 with $b$ columns, and more solves, which are several times
-    /// cheaper per vector with many right-hand sides; measured on a
-    /// 40,962-vertex icosphere, $b = 24$ at $k = 200$ was about 20% faster
-    /// than $b = 8$, while at $k = 50$ $b = 8$ is fastest. An eigenvalue of
+    /// cheaper per vector with many right-hand sides: at $k = 200$ a block
+    /// of 24 beats a block of 8, at $k = 50$ a block of 8 is fastest
+    /// (`docs/PERFORMANCE-lanczos.md`). An eigenvalue of
     /// exact multiplicity above $b$ may lose copies in exact arithmetic; the
     /// inertia check ([`Params::verify_inertia`]) detects it and reruns with
     /// a fresh random block.
@@ -95,8 +94,8 @@ pub struct Params {
     /// Largest number of columns of the active Krylov basis (locked
     /// vectors excluded), rounded up to a multiple of the block size.
     /// `None` (default): $\max(2k', k' + 4b, 6b)$, and at least $k' + 80$
-    /// when $k' \ge 40$ (measured: $k = 50$ needs 264 instead of 320 solves
-    /// with 136 columns instead of 104), where $k'$ is the number of pairs
+    /// when $k' \ge 40$ (the wider basis saves restarts and solves there),
+    /// where $k'$ is the number of pairs
     /// wanted in the current shift, capped by $n$.
     pub max_basis: Option<usize>,
     /// Convergence threshold on the backward error
@@ -118,8 +117,8 @@ pub struct Params {
     /// Fill-reducing ordering. Default [`Ordering::Amd`].
     pub ordering: Ordering,
     /// Parallelism of the factorization, the solves and the dense kernels.
-    /// Default [`Par::Seq`] (on two cores faer's Rayon mode was measured
-    /// slower everywhere).
+    /// Default [`Par::Seq`]: on two cores faer's Rayon mode is slower for
+    /// every kernel used here (the threads share one memory bus).
     pub par: Par,
     /// Prove that no eigenvalue is missing with an inertia count at a shift
     /// in the gap after the last one found (one more numeric

@@ -23,63 +23,43 @@ use faer::{Conj, MatMut, Par, Side};
 
 use crate::error::EigenError;
 use crate::inertia::Inertia;
+#[cfg(feature = "nested-dissection")]
 use crate::ordering::{NestedDissectionParams, inverse, nested_dissection};
 use crate::pencil::{MassMatrix, Pencil};
 
 /// The fill-reducing ordering of the symbolic factorization.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Ordering {
-    /// Approximate minimum degree (faer's AMD). The default: on a
-    /// 40,962-vertex icosphere it gives about 3.1M nonzeros in $L$.
+    /// Approximate minimum degree (faer's AMD). The default: it gives the
+    /// shortest factor on real meshes, and the eigensolve is at least as
+    /// fast with it as with nested dissection even on icospheres, where
+    /// the latter's factor is shorter.
     #[default]
     Amd,
     /// The natural order (no permutation): only for tests and comparisons;
     /// the fill is catastrophic on meshes.
     Natural,
-    /// Graph nested dissection ([`nested_dissection`](crate::ordering::nested_dissection):
+    /// Graph nested dissection
+    /// ([`nested_dissection`](crate::ordering::nested_dissection):
     /// multilevel vertex separators, AMD on parts of at most 200 vertices)
-    /// with the default [`NestedDissectionParams`], passed to faer as a
-    /// custom permutation. Not the default: measured, it shortens the
-    /// factor on icospheres but lengthens it on real meshes, and its
-    /// ordering costs more than it saves in a full eigensolve.
+    /// with the default
+    /// [`NestedDissectionParams`](crate::ordering::NestedDissectionParams),
+    /// passed to faer as a custom permutation. Needs the
+    /// `nested-dissection` feature.
     ///
-    /// Measured on the 2-core development machine, shared with other
-    /// builds (minima of 3 back-to-back A/B runs; `examples/solve_rhs`
-    /// for the factor length, the symbolic factorization with the ordering
-    /// included, the numeric factorization and a solve with 8 right-hand
-    /// sides at $\sigma = -10^{-3}$; `examples/sweep MESH 50` for the full
-    /// eigensolve, $k = 50$). Factor length in stored values, AMD / ND:
-    ///
-    /// | mesh | $n$ | factor length | symbolic (s) | numeric (s) | 8-RHS solve (ms) | `sweep` total (s) |
-    /// |---|---|---|---|---|---|---|
-    /// | icosphere 5 | 10,242 | 640,036 / 567,461 (−11 %) | 0.005 / 0.034 | 0.009 / 0.007 | 2.2 / 1.8 | 0.237 / 0.247 |
-    /// | icosphere 6 | 40,962 | 3,351,280 / 2,651,399 (−21 %) | 0.028 / 0.168 | 0.054 / 0.039 | 12.6 / 9.9 | 1.35 / 1.37 (another run: 1.22 / 1.32) |
-    /// | icosphere 7 | 163,842 | 16,327,605 / 11,978,467 (−27 %) | 0.151 / 0.871 | 0.343 / 0.202 | 79.6 / 66.8 | |
-    /// | armadillo | 43,243 | 1,442,528 / 1,725,110 (+20 %) | 0.044 / 0.232 | 0.031 / 0.034 | 9.4 / 15.8 | |
-    /// | camel (Sumner) | 21,887 | 611,367 / 754,555 (+23 %) | 0.019 / 0.125 | 0.013 / 0.018 | 3.8 / 4.1 | |
-    /// | TOSCA david0 | 5,000 | 127,817 / 170,381 (+33 %) | 0.004 / 0.021 | 0.003 / 0.003 | 0.73 / 0.72 | |
-    ///
-    /// On the icosphere the factor shrinks as nested-dissection theory for
-    /// planar graphs predicts ($O(n \log n)$ fill, Lipton, Rose & Tarjan
-    /// 1979; AMD has no such bound), the
-    /// numeric factorization gets 1.3–1.7 times faster and the solves
-    /// about 1.2 times, but in the eigensolve (one symbolic, two numeric
-    /// factorizations, 264 solves of one vector each for 40K) the gain in
-    /// the operator (about 0.06 s of 1.2 s at 40K) is eaten by the ordering
-    /// (0.14 s more than AMD): a tie at 40K within the noise, and at 10K ND
-    /// is 4 % slower end to end (the `factor=` part of `sweep`, ordering
-    /// included: 0.024 against 0.050 s at 10K, 0.154 against 0.260 s at
-    /// 40K). Real meshes
-    /// (thin limbs, uneven sampling) are ordered better by minimum degree:
-    /// tuning did not close the gap (armadillo, factor length: leaf size
-    /// 400: 1.69M, 3000: 1.62M, imbalance 100 %: 1.65M, best of 3
-    /// separators: 1.61M, against AMD's 1.44M). George–Liu level-structure
-    /// separators ([`SeparatorMethod::LevelStructure`](crate::ordering::SeparatorMethod::LevelStructure))
-    /// are as good on icospheres (2,659,237 at 40K, ordering 0.05 s) but
-    /// poor on real meshes (armadillo 3,336,139, camel 1,505,588).
+    /// Not the default. On icospheres it shortens the factor (by a fifth
+    /// at 40,962 vertices, as nested-dissection theory for planar graphs
+    /// predicts: $O(n \log n)$ fill, Lipton, Rose & Tarjan 1979), but on
+    /// real meshes (thin limbs, uneven sampling) the factor is 20–33 %
+    /// longer than AMD's, and computing the ordering takes about six times
+    /// as long as AMD with its symbolic analysis, which eats the faster
+    /// solves of a full eigensolve. Measurements:
+    /// `docs/PERFORMANCE-lanczos.md`.
+    #[cfg(feature = "nested-dissection")]
     NestedDissection,
     /// Nested dissection with explicit parameters (for tuning and
-    /// measurements).
+    /// measurements). Needs the `nested-dissection` feature.
+    #[cfg(feature = "nested-dissection")]
     NestedDissectionWith(NestedDissectionParams),
 }
 
@@ -254,19 +234,21 @@ impl Factorization {
             None,
             pattern.row_idx.clone(),
         );
-        let nd = match ordering {
+        #[cfg(feature = "nested-dissection")]
+        let nd_perm = match ordering {
             Ordering::NestedDissection => Some(NestedDissectionParams::default()),
             Ordering::NestedDissectionWith(p) => Some(p),
             Ordering::Amd | Ordering::Natural => None,
-        };
-        let nd_perm = match nd {
-            Some(p) => {
-                let fwd = nested_dissection(n, &pattern.col_ptr, &pattern.row_idx, &p)?;
+        }
+        .map(|p| {
+            nested_dissection(n, &pattern.col_ptr, &pattern.row_idx, &p).map(|fwd| {
                 let inv = inverse(&fwd);
-                Some((fwd, inv))
-            }
-            None => None,
-        };
+                (fwd, inv)
+            })
+        })
+        .transpose()?;
+        #[cfg(not(feature = "nested-dissection"))]
+        let nd_perm: Option<(Vec<usize>, Vec<usize>)> = None;
         let ord = match (&nd_perm, ordering) {
             (Some((fwd, inv)), _) => SymmetricOrdering::Custom(PermRef::new_checked(fwd, inv, n)),
             (None, Ordering::Natural) => SymmetricOrdering::Identity,
@@ -380,19 +362,15 @@ impl Factorization {
 
     /// `rhs` ← $(A - \sigma B)^{-1}$ `rhs`, all columns at once.
     ///
-    /// The interleaved supernodal solve of `supernodal_solve` (right-hand
-    /// sides in groups of eight, one cache line per row of the factor's
-    /// update, each row below a supernode updated once per group of up to
-    /// eight of its columns): on the icospheres 1.4–2× faster than faer's
-    /// column-major solve for 8 right-hand sides (10,242 vertices:
-    /// 1.12–1.38 against 2.15–2.43 ms; 40,962: 11.9–16.5 against
-    /// 16.2–26 ms; alternated in one process by `examples/solve_rhs.rs`,
-    /// 2 noisy vCPUs). AVX-512 instead of AVX2 rows (pulp's `x86-v4`) was
-    /// no faster: the kernel waits on scattered rows, not on arithmetic. A hand-written row-major variant with
-    /// four columns of $L$ per sweep was measured before and not kept
-    /// (19 against 23 ms at 40,962 vertices); this one differs by applying
-    /// each stored value to a whole 8-wide row, without per-supernode
-    /// kernel calls.
+    /// Three or more columns go through the interleaved supernodal solve of
+    /// `supernodal_solve`: the right-hand sides in groups of eight stored
+    /// by rows, so that each stored value of $L$ updates a whole 8-wide row
+    /// (one cache line) and each row below a supernode is updated once per
+    /// group of up to eight of its columns. Why not faer's column-major
+    /// solve: on mesh factors the solve waits on scattered rows, not on
+    /// arithmetic, and touching each row once per group makes this one
+    /// 1.4–2× faster for 8 right-hand sides. One or two columns go to
+    /// faer's solve, which is as fast there.
     ///
     /// # Panics
     /// If `rhs.nrows()` is not $n$.
@@ -415,8 +393,7 @@ impl Factorization {
             "solve_scaled_in_place: wrong scale length"
         );
         match self.symbolic.raw() {
-            // One or two columns: faer's solve is as fast (measured 0.94
-            // against 1.21 ms for one column at 10,242 vertices).
+            // One or two columns: faer's solve is as fast (faster for one).
             SymbolicCholeskyRaw::Supernodal(sym) if rhs.ncols() > 2 => {
                 let perm = self.symbolic.perm().map(|p| p.arrays().0);
                 // A concurrent caller gets a fresh buffer instead of waiting.

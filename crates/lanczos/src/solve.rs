@@ -107,12 +107,10 @@ const EXTRA_COLUMNS: usize = 80;
 /// Default active basis size for `want` pairs and block `b`:
 /// $\max(2k', k' + 4b, 6b)$, and at least $k' + 80$ for $k' \ge 40$.
 ///
-/// Why the last clause, measured on the icospheres (block 8, counts
-/// identical at 10,242 and 40,962 vertices): $k = 50$ with 136 columns
-/// (instead of 104) takes 33 block iterations, 264 solves and 3 restarts
-/// instead of 40, 320 and 6; at $k = 70$ (144 columns either way) and
-/// $k \ge 100$ ($2k'$ dominates) nothing changes; for $k \le 30$ a larger
-/// basis did not help (k = 10: 128 solves with 48 columns, 144 with 96).
+/// Why the last clause: on the icospheres at $k = 50$ the wider basis
+/// takes a sixth fewer solves and half the restarts; for $k \le 30$ a
+/// wider basis does not help, and from $k \approx 70$ on $2k'$ dominates
+/// anyway (`docs/PERFORMANCE-lanczos.md`).
 pub(crate) fn basis_size(params: &Params, want: usize) -> usize {
     let b = params.block();
     let m = params.max_basis.unwrap_or_else(|| {

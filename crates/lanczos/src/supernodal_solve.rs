@@ -30,8 +30,8 @@ use faer::traits::pulp::{Arch, Simd, WithSimd};
 pub(crate) use crate::rows::WIDTH;
 use crate::rows::{Row, axpy, gather, scale, scatter};
 
-/// Columns of a supernode applied together to each row below it
-/// (measured: 4 and 8 alike, 8 at most as fast).
+/// Columns of a supernode applied together to each row below it (4 and 8
+/// are equally fast).
 const GROUP: usize = 8;
 
 /// `x` ← $P^\top (L D L^\top)^{-1} P S$ `x` ($S = \operatorname{diag}$(`scale`),

@@ -3,10 +3,9 @@
 //! against a baseline that assembles W from triplets with faer's
 //! `try_new_from_triplets` (sorting) from the same cotangents.
 //!
-//! Reference (FAER-NOTES.md): libigl `cotmatrix + massmatrix` takes ~58 ms
-//! on the 40,962-vertex icosphere on this machine.
-//!
-//! Run with `cargo bench -p cqhb-laplacian`.
+//! Run with `cargo bench -p cqhb-laplacian`; results, and libigl's
+//! `cotmatrix + massmatrix` on the same meshes for reference, are in
+//! `docs/PERFORMANCE-lanczos.md`.
 
 use std::hint::black_box;
 use std::time::Duration;

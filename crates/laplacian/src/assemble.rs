@@ -26,8 +26,7 @@ use crate::stiffness::StiffnessAccumulator;
 /// (4) one pass over the faces computes each face's geometry and adds its
 /// contributions to $W$ and $D$.
 ///
-/// Cost: $O(F)$ plus a tiny sort per vertex; see the crate docs for
-/// measured times.
+/// Cost: $O(F)$ plus a tiny sort per vertex (see the crate docs).
 ///
 /// # Errors
 /// [`LaplacianError::InvalidParameter`]; under

@@ -76,9 +76,14 @@ pub fn from_sprs(m: &sprs::CsMat<f64>) -> Result<SparseColMat<usize, f64>, Lapla
     checked_csc(nrows, ncols, indptr, indices, data)
 }
 
-/// A faer matrix from CSC arrays after checking every invariant faer's
-/// constructor asserts (so it cannot panic) and that every value is finite.
-pub(crate) fn checked_csc(
+/// A faer matrix from CSC arrays (`col_ptr` of length `ncols + 1`, row
+/// indices strictly increasing within each column) after checking every
+/// invariant faer's constructor asserts, so that it cannot panic, and that
+/// every value is finite.
+///
+/// # Errors
+/// [`LaplacianError::InvalidMatrix`] naming the first violation.
+pub fn checked_csc(
     nrows: usize,
     ncols: usize,
     col_ptr: Vec<usize>,

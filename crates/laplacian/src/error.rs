@@ -1,13 +1,11 @@
-//! The error type of the crate: every variant names the face, edge, entry
-//! or line it is about.
+//! The error type of the crate: every variant names the face, edge or
+//! entry it is about.
 
-use std::path::PathBuf;
-
-/// What can go wrong while assembling a Laplacian or reading and writing one.
+/// What can go wrong while assembling a Laplacian.
 ///
 /// Face indices are 0-based indices into
 /// [`TriMesh::triangles`](cqhb_mesh::TriMesh::triangles); edges are `[i, j]`
-/// with `i < j`; Matrix Market lines are 1-based, as an editor shows them.
+/// with `i < j`.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LaplacianError {
@@ -108,55 +106,8 @@ pub enum LaplacianError {
         /// Number of edges of the triangulation.
         edges: usize,
     },
-    /// A malformed Matrix Market file.
-    #[error("Matrix Market line {line}: {message}")]
-    MatrixMarket {
-        /// 1-based line number (the line after the last one for a truncated file).
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// A matrix written as `symmetric` that is not bitwise symmetric.
-    #[error("entry ({row}, {col}) differs from ({col}, {row}): the matrix is not symmetric")]
-    NotSymmetric {
-        /// 0-based row.
-        row: usize,
-        /// 0-based column.
-        col: usize,
-    },
     /// A sparse matrix whose structure is invalid (for example a conversion
     /// from a matrix with unsorted or duplicate indices).
     #[error("invalid sparse matrix: {0}")]
     InvalidMatrix(String),
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The operating system's error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// An error about a file's content, with the file named.
-    #[error("{}: {source}", path.display())]
-    InFile {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong with it.
-        #[source]
-        source: Box<LaplacianError>,
-    },
-    /// Writing an output file failed (from [`cqhb_mesh::io::write_atomic`]).
-    #[error(transparent)]
-    Write(#[from] cqhb_mesh::Error),
-}
-
-impl LaplacianError {
-    /// Wraps `self` with the name of the file it is about.
-    pub(crate) fn in_file(self, path: impl Into<PathBuf>) -> Self {
-        LaplacianError::InFile {
-            path: path.into(),
-            source: Box::new(self),
-        }
-    }
 }

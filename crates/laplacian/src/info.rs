@@ -5,7 +5,7 @@ use crate::params::{DegeneratePolicy, MassKind};
 /// Degenerate faces found in the input, by 0-based face index (sorted).
 /// See [`DegeneratePolicy`](crate::DegeneratePolicy) for the definitions and
 /// what each policy does with them.
-#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct DegenerateFaces {
     /// Faces that use one vertex index twice or three times. They never
     /// contribute (and are an error under `Strict`).
@@ -73,7 +73,7 @@ pub struct Info {
 }
 
 /// Wall-clock time of each step of [`assemble`](crate::assemble), in seconds.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PhaseSeconds {
     /// Classifying the faces (degenerate faces, mollification shift).
     pub classify: f64,

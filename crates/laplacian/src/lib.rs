@@ -30,8 +30,7 @@
 //! - **Storage.** [`faer::sparse::SparseColMat`]`<usize, f64>` with both
 //!   triangles stored, every diagonal entry present, rows sorted in each
 //!   column; $W$ is *bitwise* symmetric. A full $D$ has exactly the pattern
-//!   of $W$. [`convert`] copies to and from `sprs::CsMat`; [`mtx`] reads and
-//!   writes Matrix Market files.
+//!   of $W$. [`convert`] copies to and from `sprs::CsMat`.
 //!
 //! # Degenerate triangles
 //!
@@ -63,7 +62,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! # Performance
+//! # Assembly
 //!
 //! One pass classifies the faces (storing nothing per face); the pattern is
 //! built from the faces' edges by a counting sort on the smaller endpoint
@@ -73,24 +72,18 @@
 //! the mass), which is then written to both of the edge's recorded
 //! positions: no triplets, no hashing, no search.
 //!
-//! `cargo bench -p cqhb-laplacian` on the reference machine (2 cores,
-//! shared with other builds while measuring, load average 2–3.5), median
-//! times:
-//!
-//! | icosphere | $W + D$ barycentric | voronoi | full | intrinsic Delaunay (0 flips) | $W$ by faer triplets |
-//! |---|---|---|---|---|---|
-//! | 40,962 vertices | 10.3 ms | 10.3 ms | 20.7 ms | 45 ms | 75 ms |
-//! | 163,842 vertices | 77 ms | 84 ms | 127 ms | 258 ms | 453 ms |
-//!
-//! libigl's `cotmatrix + massmatrix` takes about 58 ms for the former on the
-//! same machine.
+//! Why not faer's `try_new_from_triplets`: building from triplets sorts
+//! and merges every face's nine contributions, and on icospheres it takes
+//! several times as long as the whole assembly of $W$ and $D$ here
+//! (`cargo bench -p cqhb-laplacian` compares the two).
 //!
 //! # Modules
 //!
 //! [`cotan`] per-triangle geometry; [`assemble()`] the entry point;
 //! [`Mass`] and [`Laplacian`] the results; [`intrinsic`] intrinsic
-//! triangulations and Delaunay flips; [`mtx`] Matrix Market; [`convert`]
-//! sprs interchange; [`write_outputs`] the CLI's files.
+//! triangulations and Delaunay flips; [`convert`] sprs interchange.
+//! Matrix Market files and the `cqhb laplacian` output folder are written
+//! by `cqhb-io` (`cqhb_io::mtx`, `cqhb_io::laplacian_dir`).
 #![deny(missing_docs)]
 
 mod assemble;
@@ -102,8 +95,6 @@ mod info;
 pub mod intrinsic;
 mod laplacian;
 mod mass;
-pub mod mtx;
-mod output;
 mod params;
 mod pattern;
 mod stiffness;
@@ -113,7 +104,6 @@ pub use error::LaplacianError;
 pub use info::{DegenerateFaces, Info, PhaseSeconds};
 pub use laplacian::Laplacian;
 pub use mass::Mass;
-pub use output::{MASS_FILE, REPORT_FILE, STIFFNESS_FILE, report_json, write_outputs};
 pub use params::{
     DEFAULT_DELAUNAY_TOLERANCE, DEFAULT_MAX_FLIPS_PER_EDGE, DEFAULT_MOLLIFY_EPSILON,
     DEFAULT_STRICT_MIN_QUALITY, DegeneratePolicy, DelaunayParams, MassKind, Params,

@@ -23,8 +23,7 @@ pub const DEFAULT_MAX_FLIPS_PER_EDGE: usize = 100;
 
 /// Which mass matrix $D$ to assemble. Every kind satisfies
 /// $\mathbf 1^\top D \mathbf 1 = $ total area (units: length²).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum MassKind {
     /// The paper's lumped mass: $D_{ii} = \frac13 \sum_{t \ni i} A_t$,
     /// a third of the area of the triangles around vertex $i$. Diagonal.
@@ -107,8 +106,8 @@ pub enum DegeneratePolicy {
     /// same (mollified) metric and $\mathbf 1^\top D \mathbf 1$ is its area,
     /// slightly larger than the mesh's: a collapsed face of size $\ell$ gains
     /// an area of order $\sqrt{\varepsilon}\,\ell^2$, every other face of
-    /// order $\delta \ell$ (measured: $+2.6 \cdot 10^{-5}$ relative for one
-    /// zero-area face on a 32-face grid).
+    /// order $\delta \ell$ (one zero-area face on a 32-face grid adds
+    /// $2.6 \cdot 10^{-5}$ of the area).
     /// When $\delta = 0$ (no collapsed face) nothing changes: the result is
     /// bitwise the plain cotangent Laplacian computed from edge vectors.
     /// $\delta$ is reported as [`Info::mollify_delta`](crate::Info::mollify_delta).

@@ -1,7 +1,9 @@
 //! Shared argument parsing of the examples: the mesh and the ordering.
 #![allow(dead_code)]
 
-use cqhb_lanczos::{NestedDissectionParams, Ordering, SeparatorMethod};
+use cqhb_lanczos::Ordering;
+#[cfg(feature = "nested-dissection")]
+use cqhb_lanczos::{NestedDissectionParams, SeparatorMethod};
 use cqhb_laplacian::{Laplacian, Mass, Params as LapParams, assemble};
 
 /// `LEVEL` (an icosphere) or a mesh path; the Laplacian and its masses.
@@ -18,9 +20,25 @@ pub fn laplacian(arg: &str) -> Result<(Laplacian, Vec<f64>), String> {
     Ok((lap, d))
 }
 
+/// `amd` or `natural`; with the `nested-dissection` feature also `nd`
+/// (default nested dissection), `ls` (George–Liu level structure), or
+/// `nd:KEY=V,...` with keys `leaf`, `imb`, `seps`, `coarsen`, `tries`,
+/// `seed`, `ls` (=1 for the level structure).
+#[cfg(not(feature = "nested-dissection"))]
+pub fn ordering(arg: &str) -> Result<Ordering, String> {
+    match arg {
+        "amd" => Ok(Ordering::Amd),
+        "natural" => Ok(Ordering::Natural),
+        _ => Err(format!(
+            "unknown ordering {arg} (nested dissection needs --features nested-dissection)"
+        )),
+    }
+}
+
 /// `amd`, `natural`, `nd` (default nested dissection), `ls` (George–Liu
 /// level structure), or `nd:KEY=V,...` with keys `leaf`, `imb`, `seps`,
 /// `coarsen`, `tries`, `seed`, `ls` (=1 for the level structure).
+#[cfg(feature = "nested-dissection")]
 pub fn ordering(arg: &str) -> Result<Ordering, String> {
     match arg {
         "amd" => return Ok(Ordering::Amd),

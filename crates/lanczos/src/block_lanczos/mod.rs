@@ -21,64 +21,23 @@
 //! iteration ends when the `nev` pairs of largest $|\theta|$ among locked
 //! and active Ritz values are all locked.
 //!
-//! # Measured limits of the solve count (issue #4)
+//! # Why this method
 //!
-//! On the icospheres ($k = 50$, $b = 8$, basis 136; the counts are the
-//! same at 10,242 and 40,962 vertices) a run takes 33 blocks = 264 solves
-//! and 3 restarts. That is the Krylov degree block Lanczos needs for the
-//! 50th pair at backward error $10^{-10}$, not a cost of restarting: with
-//! a basis of 280 or 400 columns (no restart before convergence) it also
-//! takes 33 blocks. Consequently these were measured and dropped:
-//!
-//! - keeping more or fewer Ritz vectors at a restart
-//!   ($p = k' + f\,(m - k')$, $f = 0.3$–$0.8$): 264–280 solves;
-//! - checking convergence after every block (Rayleigh–Ritz of $H_m$ and
-//!   the Krylov–Schur estimates) to end the last cycle early: with the
-//!   default basis it never fires (the last pairs converge as the basis
-//!   fills), and costs about 0.01 s per run; it only pays with bases of
-//!   152+ columns or $b = 5$ (265 → 230 solves), which are not faster;
-//! - a shift inside the wanted range ($\sigma = 10$–$30$, the 50th
-//!   eigenvalue being $\approx 56$): 264–280 solves;
-//! - accepting pairs earlier on their estimates: the Krylov–Schur
-//!   estimate equals the true backward error to rounding, so there is
-//!   nothing to gain once the final test is the true residual.
-//!
-//! Smaller blocks need fewer solves (unrestarted $b = 5$: 225; restarted
-//! $b = 4$: 272–288, $b = 5$: 230–265, $b = 6$: 246–252), larger ones
-//! more ($b = 12$: 324–336, $b = 16$: 368), and a single vector ($b = 1$)
-//! 397 plus inertia retries for the repeated eigenvalues. Per vector the
-//! solve is cheaper in blocks of 8, so at 40,962 vertices $b = 8$ stays
-//! fastest (1.54–1.76 s against 1.66–1.90 s for $b = 5$).
-//!
-//! # Measured limits of the cost per block (issue #4, session 3)
-//!
-//! On this 2-vCPU machine, same binaries back to back with nothing else
-//! running ($k = 50$; 10,242 vertices take 0.215–0.24 s, of which solves
-//! 0.086, Gram–Schmidt 0.061, restarts 0.020, residuals 0.016,
-//! factorizations 0.023):
-//!
-//! - **Two threads** (a Rayon pool; the block solve split into two solves
-//!   of 4 right-hand sides, the Gram–Schmidt and restart products split by
-//!   rows): 0.235–0.265 s at 10,242 vertices, 1.82–2.18 s against
-//!   1.27–1.37 s at 40,962 (the solves alone 0.56 → 0.97–1.18 s). The two
-//!   vCPUs share memory bandwidth; an isolated split 8-column solve gains
-//!   at most 1.3× at 10K and nothing inside the iteration. Not kept: the
-//!   solve is sequential, as the issue's own Rayon measurements advise.
-//! - **A hand-written tall-skinny kernel** for $V^\top X$ and
-//!   $W \mathrel{+}= VC$ (pulp AVX2, $V$ streamed once without packing):
-//!   0.80 against faer's 0.81 ms for $V^\top X$ at $n$ = 10,242,
-//!   $m = 136$, $b = 8$, and 6.5 against 4.4 ms at 40,962, where faer's
-//!   AVX-512 GEMM already runs at memory bandwidth. Not kept.
-//! - **Relaxed supernodes** (faer's relaxation thresholds raised up to
-//!   32 columns / 100 % explicit zeros): the factor grows from 3.35 M to
-//!   3.69–4.34 M stored values at 40,962 vertices and the 8-column solve
-//!   slows from 24.9 to 25.7–27.4 ms (10,242: 2.46 → 3.1–3.3 ms): the
-//!   solve costs what the factor weighs, not per supernode.
-//! - **Fewer true-residual candidates** (estimate within 2× instead of
-//!   100× the tolerance): the same locks, no measurable change.
-//! - Reusing the $n \times b$ work blocks of each step (kept) and applying
-//!   a diagonal $B$ in place before the solve (kept): within the noise
-//!   (±15 % between identical runs here).
+//! A block method rather than single-vector Lanczos (faer's
+//! `partial_self_adjoint_eigen`, ARPACK): a block of $b$ vectors finds up
+//! to $b$ copies of a repeated eigenvalue (the symmetric shapes of the
+//! test suite have multiplicities $2l + 1$), where a single vector misses
+//! copies and converges slowly on near-multiple ones; and one solve with
+//! $b$ right-hand sides costs far less than $b$ solves with one. On the
+//! icospheres the number of solves is set by the Krylov degree the
+//! 50th pair needs, not by restarting: an unrestarted basis takes as many
+//! blocks, and neither the restart policy, per-block convergence checks
+//! nor a shift inside the wanted range lowers it. Smaller blocks take
+//! somewhat fewer solves but lose the multi-right-hand-side throughput, so
+//! $b = 8$ is the fastest block for $k = 50$. The solves and all dense
+//! kernels run sequentially: on two cores the threads share one memory
+//! bus and a parallel solve was slower inside the iteration.
+//! Measurements: `docs/PERFORMANCE-lanczos.md`.
 
 mod orthogonalize;
 mod restart;

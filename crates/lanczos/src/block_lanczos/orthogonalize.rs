@@ -24,23 +24,15 @@ const RANK_TOL: f64 = 1e-13;
 /// A Gram–Schmidt coefficient $|c_{ij}| \le$ this × $\lVert w_j\rVert_B$
 /// (the column's norm before the pass) is not subtracted: the column is
 /// already orthogonal to $v_i$ to rounding, and skipping the update of a
-/// whole segment of $V$ saves a pass over those columns. Measured on the
-/// 40,962-vertex icosphere ($k = 50$, $b = 8$): after the local pass the
-/// coefficients along the active basis are $10^{-18}$–$10^{-16}$ relative
-/// (the block Lanczos recurrence keeps orthogonality there), those along
-/// locked vectors $10^{-14}$–$10^{-11}$ (each application of $T$
-/// amplifies their rounding-level components by $\theta_{\text{locked}} /
+/// whole segment of $V$ saves a pass over those columns. The block Lanczos
+/// recurrence keeps the new block orthogonal to the recent active columns
+/// to nearly rounding level, while its components along the locked vectors
+/// are amplified by each application of $T$ (by $\theta_{\text{locked}} /
 /// \theta$), so in practice the update runs against the locked vectors and
-/// the local range only. A skipped correction perturbs orthogonality by at
-/// most this relative amount, far below the $10^{-10}$ asked of
-/// $\Phi^\top B \Phi$. On the 10,242-vertex icosphere ($k = 50$) the
-/// first full pass finds coefficients of $10^{-12}$–$7 \cdot 10^{-11}$
-/// (relative to the norm after the local pass) along the older active
-/// columns, growing within a cycle, so those segments are mostly updated
-/// as well; a threshold of $10^{-10}$ saved no measurable time and left
-/// $\Phi^\top B \Phi - I$ at $1$–$4 \cdot 10^{-11}$ instead of
-/// $2$–$8 \cdot 10^{-13}$, and leaving those columns out of every other
-/// block's full pass would be unsafe for the same reason.
+/// the local range. A skipped correction perturbs orthogonality by at most
+/// this relative amount, far below the $10^{-10}$ asked of
+/// $\Phi^\top B \Phi$; a threshold of $10^{-10}$ saved no time and left
+/// $\Phi^\top B \Phi - I$ a hundred times larger.
 const NEGLIGIBLE: f64 = 1e-12;
 /// Columns of the active basis per segment of the conditional update.
 const SEGMENT: usize = 32;

@@ -6,6 +6,11 @@
 //! `{'descr': '<f8', 'fortran_order': False, 'shape': (n, k), }` padded with
 //! spaces so that magic + version + length + header is a multiple of 64
 //! bytes and ending in `\n`; then the data in C (row-major) order.
+//!
+//! Our own codec rather than the `npyz` crate: npyz writes the shape as
+//! `(n, k, )`, which would change the bytes of every file cqhb writes, and
+//! the subset needed here (two dtypes, C order, version 1.0) is a hundred
+//! lines.
 
 use faer::MatRef;
 

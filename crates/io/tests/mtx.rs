@@ -5,8 +5,9 @@
 mod common;
 
 use common::*;
-use cqhb_laplacian::mtx::{MtxSymmetry, read_mtx, read_mtx_path, write_mtx, write_mtx_path};
-use cqhb_laplacian::{LaplacianError, MassKind, Params, assemble, convert};
+use cqhb_io::Error;
+use cqhb_io::mtx::{MtxSymmetry, read_mtx, read_mtx_path, write_mtx, write_mtx_path};
+use cqhb_laplacian::{MassKind, Params, assemble, convert};
 use cqhb_mesh::synthetic::{icosphere, jitter};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
@@ -73,7 +74,7 @@ fn format_of_a_small_file() {
     .unwrap();
     assert!(matches!(
         write_mtx(g.as_ref(), MtxSymmetry::Symmetric),
-        Err(LaplacianError::NotSymmetric { row: 1, col: 0 })
+        Err(Error::NotSymmetric { row: 1, col: 0 })
     ));
     let (back, _) = read_mtx(
         write_mtx(g.as_ref(), MtxSymmetry::General)
@@ -86,7 +87,7 @@ fn format_of_a_small_file() {
 
 #[test]
 fn files_round_trip_and_errors_name_the_file() {
-    let dir = std::env::temp_dir().join(format!("cqhb-lap-mtx-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("cqhb-io-mtx-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (lap, _) = assemble(&icosphere(1).unwrap(), &Params::default()).unwrap();
     let path = dir.join("W.mtx");
@@ -105,7 +106,7 @@ fn files_round_trip_and_errors_name_the_file() {
     );
     assert!(matches!(
         read_mtx_path(&dir.join("missing.mtx")),
-        Err(LaplacianError::Io { .. })
+        Err(Error::Io { .. })
     ));
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -182,7 +183,7 @@ fn malformed_inputs_name_their_line() {
     ];
     for (text, line, needle) in cases {
         match read_mtx(text.as_bytes()) {
-            Err(LaplacianError::MatrixMarket { line: l, message }) => {
+            Err(Error::MatrixMarket { line: l, message }) => {
                 assert_eq!(l, line, "{text:?}: {message}");
                 assert!(message.contains(needle), "{text:?}: {message}");
             }
@@ -194,7 +195,7 @@ fn malformed_inputs_name_their_line() {
     bytes.extend_from_slice(b"1 1 \xff\n");
     assert!(matches!(
         read_mtx(&bytes),
-        Err(LaplacianError::MatrixMarket { line: 3, .. })
+        Err(Error::MatrixMarket { line: 3, .. })
     ));
 }
 

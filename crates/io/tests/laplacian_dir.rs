@@ -4,16 +4,11 @@
 mod common;
 
 use common::*;
-use cqhb_laplacian::mtx::read_mtx_path;
-use cqhb_laplacian::{
-    MASS_FILE, MassKind, Params, REPORT_FILE, STIFFNESS_FILE, assemble, write_outputs,
-};
+use cqhb_io::laplacian_dir::{MASS_FILE, REPORT_FILE, STIFFNESS_FILE, write};
+use cqhb_io::mtx::read_mtx_path;
+use cqhb_laplacian::{MassKind, Params, assemble};
 use cqhb_mesh::TriMesh;
 use cqhb_mesh::synthetic::icosphere;
-
-fn temp_dir(tag: &str) -> std::path::PathBuf {
-    std::env::temp_dir().join(format!("cqhb-lap-{tag}-{}", std::process::id()))
-}
 
 #[test]
 fn writes_matrices_and_report() {
@@ -29,7 +24,7 @@ fn writes_matrices_and_report() {
         let (lap, info) = assemble(&mesh, &params).unwrap();
         // A folder that does not exist yet (nested) is created.
         let dir = temp_dir(kind.name()).join("out");
-        write_outputs(&dir, &lap, &info).unwrap();
+        write(&dir, &lap, &info).unwrap();
 
         let (w, _) = read_mtx_path(&dir.join(STIFFNESS_FILE)).unwrap();
         assert_eq!(entries(&w), entries(&lap.stiffness));
@@ -74,7 +69,7 @@ fn an_unwritable_folder_is_an_error() {
     let file = temp_dir("file");
     std::fs::write(&file, b"not a folder").unwrap();
     let (lap, info) = assemble(&icosphere(0).unwrap(), &Params::default()).unwrap();
-    let e = write_outputs(&file, &lap, &info).unwrap_err();
+    let e = write(&file, &lap, &info).unwrap_err();
     assert!(e.to_string().contains(&*file.to_string_lossy()), "{e}");
     std::fs::remove_file(&file).unwrap();
 }

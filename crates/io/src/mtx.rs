@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! %%MatrixMarket matrix coordinate real symmetric
-//! % written by cqhb-laplacian
+//! % written by cqhb-laplacian VERSION
 //! n n k
 //! i j value        (k lines, 1-based indices)
 //! ```
@@ -34,8 +34,9 @@ use std::path::Path;
 
 use faer::sparse::{SparseColMat, SparseColMatRef};
 
-use crate::convert::checked_csc;
-use crate::error::LaplacianError;
+use cqhb_laplacian::convert::checked_csc;
+
+use crate::error::Error;
 
 /// Largest number of rows or columns the reader accepts ($2^{26}$): the
 /// column pointers of a larger matrix would take more than 512 MB, which a
@@ -63,13 +64,13 @@ impl MtxSymmetry {
 /// The Matrix Market text of `m`.
 ///
 /// # Errors
-/// With [`MtxSymmetry::Symmetric`]: [`LaplacianError::NotSymmetric`] naming
+/// With [`MtxSymmetry::Symmetric`]: [`Error::NotSymmetric`] naming
 /// the first entry whose mirror is missing or has other bits (or
-/// [`LaplacianError::InvalidMatrix`] if `m` is not square).
+/// [`Error::InvalidMatrix`] if `m` is not square).
 pub fn write_mtx(
     m: SparseColMatRef<'_, usize, f64>,
     symmetry: MtxSymmetry,
-) -> Result<String, LaplacianError> {
+) -> Result<String, Error> {
     use std::fmt::Write;
     let (nrows, ncols) = (m.nrows(), m.ncols());
     if symmetry == MtxSymmetry::Symmetric {
@@ -88,6 +89,8 @@ pub fn write_mtx(
         "%%MatrixMarket matrix coordinate real {}",
         symmetry.keyword()
     );
+    // The comment line keeps the name of the crate that first wrote these
+    // files, so that the bytes stay what they always were.
     let _ = writeln!(
         s,
         "% written by cqhb-laplacian {}",
@@ -107,21 +110,21 @@ pub fn write_mtx(
 /// Writes `m` to `path` atomically (see [`cqhb_mesh::io::write_atomic`]).
 ///
 /// # Errors
-/// As [`write_mtx`], and [`LaplacianError::Write`] when the file cannot be written.
+/// As [`write_mtx`], and [`Error::Write`] when the file cannot be written.
 pub fn write_mtx_path(
     path: &Path,
     m: SparseColMatRef<'_, usize, f64>,
     symmetry: MtxSymmetry,
-) -> Result<(), LaplacianError> {
+) -> Result<(), Error> {
     let text = write_mtx(m, symmetry)?;
     cqhb_mesh::io::write_atomic(path, text.as_bytes())?;
     Ok(())
 }
 
-fn check_symmetric(m: SparseColMatRef<'_, usize, f64>) -> Result<(), LaplacianError> {
+fn check_symmetric(m: SparseColMatRef<'_, usize, f64>) -> Result<(), Error> {
     let n = m.ncols();
     if m.nrows() != n {
-        return Err(LaplacianError::InvalidMatrix(format!(
+        return Err(Error::InvalidMatrix(format!(
             "a {}×{n} matrix cannot be written as symmetric",
             m.nrows()
         )));
@@ -134,7 +137,7 @@ fn check_symmetric(m: SparseColMatRef<'_, usize, f64>) -> Result<(), LaplacianEr
             let rows = m.row_idx_of_col_raw(r);
             let mirror = rows.binary_search(&c).ok().map(|k| m.val_of_col(r)[k]);
             if mirror.map(f64::to_bits) != Some(v.to_bits()) {
-                return Err(LaplacianError::NotSymmetric { row: r, col: c });
+                return Err(Error::NotSymmetric { row: r, col: c });
             }
         }
     }
@@ -145,8 +148,8 @@ fn check_symmetric(m: SparseColMatRef<'_, usize, f64>) -> Result<(), LaplacianEr
 /// accepted); a symmetric file comes back with both triangles stored.
 ///
 /// # Errors
-/// [`LaplacianError::MatrixMarket`] naming the line of the first problem.
-pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), LaplacianError> {
+/// [`Error::MatrixMarket`] naming the line of the first problem.
+pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = 1 + bytes[..e.valid_up_to()]
             .iter()
@@ -236,7 +239,7 @@ pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry),
                 format!("an entry must be `row column value`, found {l:?}"),
             ));
         };
-        let index = |t: &str, what: &str, max: usize| -> Result<usize, LaplacianError> {
+        let index = |t: &str, what: &str, max: usize| -> Result<usize, Error> {
             match t.parse::<usize>() {
                 Ok(k) if (1..=max).contains(&k) => Ok(k - 1),
                 Ok(k) => Err(err(
@@ -310,19 +313,19 @@ pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry),
 /// Reads the Matrix Market file at `path`.
 ///
 /// # Errors
-/// [`LaplacianError::Io`], or [`LaplacianError::InFile`] wrapping the
+/// [`Error::Io`], or [`Error::InFile`] wrapping the
 /// [`read_mtx`] error with the file's name.
 pub fn read_mtx_path(
     path: &Path,
-) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), LaplacianError> {
-    let bytes = std::fs::read(path).map_err(|source| LaplacianError::Io {
+) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
     })?;
     read_mtx(&bytes).map_err(|e| e.in_file(path))
 }
 
-fn parse_banner(banner: &str) -> Result<MtxSymmetry, LaplacianError> {
+fn parse_banner(banner: &str) -> Result<MtxSymmetry, Error> {
     let t: Vec<&str> = banner.split_whitespace().collect();
     if t.first()
         .is_none_or(|w| !w.eq_ignore_ascii_case("%%MatrixMarket"))
@@ -373,6 +376,6 @@ fn parse_banner(banner: &str) -> Result<MtxSymmetry, LaplacianError> {
     }
 }
 
-fn err(line: usize, message: String) -> LaplacianError {
-    LaplacianError::MatrixMarket { line, message }
+fn err(line: usize, message: String) -> Error {
+    Error::MatrixMarket { line, message }
 }

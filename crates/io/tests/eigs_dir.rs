@@ -1,9 +1,11 @@
-//! The CLI files: evals.npy, evecs.npy, eigs.json.
+//! The folder of `cqhb eigs`: evals.npy, evecs.npy, eigs.json.
 #![allow(clippy::print_stderr, clippy::unwrap_used)]
 
 mod common;
 
-use cqhb_lanczos::{EIGS_JSON, EVALS_FILE, EVECS_FILE, Params, npy, solve, write_outputs};
+use cqhb_io::eigs_dir::{EIGS_JSON, EVALS_FILE, EVECS_FILE};
+use cqhb_io::npy;
+use cqhb_lanczos::{Params, solve};
 use cqhb_mesh::synthetic::icosphere;
 
 #[test]
@@ -12,8 +14,8 @@ fn outputs_round_trip_and_numpy_reads_them() {
     let lap = common::laplacian(&mesh);
     let p = common::pencil(&lap);
     let eig = solve(&p, &Params::with_k(7)).unwrap();
-    let dir = std::env::temp_dir().join(format!("cqhb-lanczos-out-{}", std::process::id()));
-    write_outputs(&dir, &eig).unwrap();
+    let dir = common::temp_dir("eigs");
+    cqhb_io::eigs_dir::write(&dir, &eig).unwrap();
     let (shape, vals) = npy::decode(&std::fs::read(dir.join(EVALS_FILE)).unwrap()).unwrap();
     assert_eq!(shape, vec![7]);
     assert_eq!(vals, eig.values);
