@@ -315,9 +315,7 @@ pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry),
 /// # Errors
 /// [`Error::Io`], or [`Error::InFile`] wrapping the
 /// [`read_mtx`] error with the file's name.
-pub fn read_mtx_path(
-    path: &Path,
-) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
+pub fn read_mtx_path(path: &Path) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
