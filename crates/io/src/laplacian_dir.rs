@@ -12,11 +12,11 @@ use serde::Serialize;
 use crate::error::Error;
 use crate::mtx::{MtxSymmetry, write_mtx};
 
-/// File name of the stiffness matrix written by [`write`].
+/// File name of the stiffness matrix written by [`write()`].
 pub const STIFFNESS_FILE: &str = "W.mtx";
-/// File name of the mass matrix written by [`write`].
+/// File name of the mass matrix written by [`write()`].
 pub const MASS_FILE: &str = "D.mtx";
-/// File name of the report written by [`write`].
+/// File name of the report written by [`write()`].
 pub const REPORT_FILE: &str = "laplacian.json";
 
 /// Writes `W.mtx`, `D.mtx` (Matrix Market, `symmetric`, lower triangle,
