@@ -4,53 +4,15 @@
 //!   the optimum is a compromise far from the start);
 //! - `couple/near_isometric/*`: shape 2's rows are shape 1's rotated inside
 //!   degenerate eigenspaces, sign-flipped, plus 5 % noise (the paper's use case);
-//! - `cost/*` and `retraction/*`: the building blocks.
+//! - each with L-BFGS (preconditioned and not), the trust region (the
+//!   default of `CoupleParams::new`) and gradient descent (2000 iterations);
+//! - `cost/*`, `retraction/*` and `stiefel/project`: the building blocks.
 //!
-//! Measured (2 shared, loaded cores; see the tables in `optimize`'s
-//! module docs): `couple/random/lbfgs` 21–30 ms (202 iterations, was
-//! 37–49 ms), `couple/random/lbfgs_unpreconditioned` 24–27 ms,
-//! `couple/random/trust_region` 30 ms, `couple/near_isometric/lbfgs`
-//! 148–155 ms (2000-iteration budget, was 341 ms); `cost/value_and_gradient`
-//! 15–18 µs, `cost/precondition` 23–25 µs, `retraction/qr` 17–20 µs
-//! (the allocating `Stiefel::retract`; the optimizer's in-place one is
-//! 4–5 µs per factor). `examples/profile.rs` prints iterations and ms per
-//! solve for these problems and the real-data pairs.
-//!
-//! After the SIMD kernels and reused buffers (see `optimize`'s docs):
-//! random seed 1 12.9 ms best of 4 × 40 solves back to back with 14.2 ms
-//! before (same 203 iterations); criterion `couple/random/lbfgs` read
-//! 20.1 ms with the 2 cores at load 5 (14.6 ms quiet before), so not
-//! comparable. The 10 ms target is not met.
-//!
-//! After the SIMD retraction and finiteness checks: the optimizer alone
-//! (`examples/count.rs`) 12.31 → 11.84 ms on random seed 1 and
-//! 14.70 → 14.18 ms on seed 2, best of 5 × 20 back to back on loaded
-//! cores (same 203/242 iterations, 2 preconditioner right-hand sides per
-//! iteration); the machine was never quiet enough for a comparable
-//! criterion number. One preconditioner application per iteration (via
-//! P D in place of P y) was tried and dropped: 278/286 iterations.
-//!
-//! The trust region with the flat, allocation-free inner solver (one
-//! preconditioner application, two projections and one cached-point Hessian
-//! product per inner step) and the retuned inner rule (κ = 0.2, θ = 0.25,
-//! initial radius 3) is now `CoupleParams::new`'s method and what
-//! `couple/*/trust_region` measures: the optimizer alone (`examples/count.rs`,
-//! best of 4 × 10 alternating with L-BFGS on loaded cores) 9.8 ms on random
-//! seed 1 (22 outer, 276 Hessian products, ≈ 34 µs per inner step) and
-//! 11.4 ms on seed 2 (23 / 329), against L-BFGS's 12.3 / 14.2 ms
-//! (`couple/*/lbfgs`, now pinned to `Method::Lbfgs`). Near-isometric
-//! inputs are the exception: 290 ms against L-BFGS's 121–127 ms.
-//! Criterion (full `couple`, setup and diagnostics included, loaded cores,
-//! run back to back): `couple/random/trust_region` 11.0–12.1 ms (median
-//! 11.6), `couple/random/lbfgs` 13.2–14.2 ms (median 13.6).
-//!
-//! Session 4 (the inner step rebuilt around faer's plain products, aligned
-//! preconditioner cores, `CoupledProblem::new` 394 → 138 µs, AVX-512 through
-//! pulp; see `optimize`'s module docs): the optimizer alone 9.63 → 8.24 ms
-//! on seed 1 and 11.38 → 9.69 ms on seed 2 (best of 8 × 20, alternating with
-//! the session's start, same 276/329 products); `examples/inner.rs`
-//! (`CQHB_FULL=1`) times the whole `couple` call against the optimizer
-//! alone.
+//! `cargo bench -p cqhb-joint --bench couple`. The whole `couple` call is
+//! timed (setup, start and diagnostics included); `examples/count.rs` counts
+//! the optimizer's work and times it alone, `examples/inner.rs` times the
+//! trust region's building blocks. Measured numbers and what they decided:
+//! `docs/PERFORMANCE-joint.md`.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;

@@ -13,7 +13,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::linalg::{diag_mul, mul, norm2, tmul};
+use crate::kernels::linalg::{diag_mul, mul, norm2, tmul};
 
 /// $M = A^\top\operatorname{diag}(\lambda)A$ ($k\times k$), which equals
 /// $\hat\Phi^\top W\hat\Phi$ for $\hat\Phi = \bar\Phi A$.
@@ -99,7 +99,7 @@ pub fn relative_coupling_residual(
     weighted(&mut fb, weights);
     let scale = (0.5 * (norm2(fa.as_ref()) + norm2(fb.as_ref()))).sqrt();
     // (PΦ̄A − QΨ̄B)V = PΦ̄AV − QΨ̄BV: the residual from the products at hand.
-    crate::linalg::axpy(&mut fa, -1.0, fb.as_ref());
+    crate::kernels::linalg::axpy(&mut fa, -1.0, fb.as_ref());
     norm2(fa.as_ref()).sqrt() / scale
 }
 

@@ -154,7 +154,7 @@ pub fn sign_init(
         };
         let (rows_parent, rows_child) = sides(&couplings[e], parent);
         let n = rows_parent.ncols().min(rows_child.ncols());
-        let fixed = crate::linalg::mul(rows_parent, full[parent].as_ref());
+        let fixed = crate::kernels::linalg::mul(rows_parent, full[parent].as_ref());
         let child = &mut full[node.shape];
         for c in clusters(shapes, n, cluster_tolerance) {
             let f = fixed.as_ref().subcols(c.start, c.len());

@@ -21,12 +21,22 @@
 //!
 //! - [`manifold`]: Stiefel manifolds and their products (projection,
 //!   QR / polar retraction, transport by projection).
-//! - [`Cost`] and [`optimize`]: Riemannian L-BFGS and gradient descent on
-//!   any [`Cost`]; they know nothing about Laplacians.
-//! - [`coupled`]: the paper's objective and [`couple`], the entry point.
+//! - [`Cost`] and [`optimize`]: Riemannian L-BFGS, trust region and
+//!   gradient descent on any [`Cost`]; they know nothing about Laplacians.
+//! - [`coupled`]: the paper's problem, one file per object — the inputs,
+//!   the penalties of eqs. 9 and 11, the coupling term of eq. 10, their
+//!   normalization and the objective (value and gradient) — then the
+//!   objective's Hessian and its Woodbury preconditioner, and [`couple`],
+//!   the entry point.
 //! - [`init`] (eq. 17), [`procrustes`] (eqs. 12–13, $\mu\to\infty$),
 //!   [`diagnostics`] (off/diag ratio, coupling residual, $\hat\Phi = \bar\Phi A$),
 //!   [`band`] (band-wise computation).
+//! - `kernels` (private): the numerical machinery under all of these — SIMD
+//!   kernels on flat vectors, the batched inversion of the preconditioner's
+//!   small SPD cores, the optimizers' flat tangent vectors with their
+//!   projection and retraction, small dense helpers and reusable work
+//!   buffers. It knows nothing of the paper; the layers above call it, never
+//!   the reverse.
 //!
 //! This crate depends on neither the Laplacian nor the eigensolver crate: it
 //! takes plain data. It is deterministic (no randomness at all) and runs
@@ -58,15 +68,12 @@ pub mod coupled;
 pub mod diagnostics;
 mod error;
 pub mod init;
-mod linalg;
+mod kernels;
 pub mod manifold;
 pub mod optimize;
 pub mod procrustes;
-mod scratch;
-mod spd;
 #[cfg(test)]
 mod test_rng;
-mod vector;
 
 pub use cost::Cost;
 pub use coupled::{

@@ -19,7 +19,7 @@
 use faer::{Mat, MatRef};
 
 use crate::error::JointError;
-use crate::linalg::{mul, tmul};
+use crate::kernels::linalg::{mul, tmul};
 
 /// The closed-form $\mu\to\infty$ solution of [`procrustes`].
 #[derive(Clone, Debug, PartialEq)]

@@ -9,7 +9,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::linalg::mul;
+use crate::kernels::linalg::mul;
 
 /// The residual $E = R_s A_s - R_t A_t$.
 pub(crate) fn residual(

@@ -250,7 +250,7 @@ fn spectral_coefficients(
     }
     // (DF)ᵀΦ̄ = FᵀDΦ̄ for symmetric D; DF is the smaller product when q < k'.
     let df = mass.apply(functions)?;
-    Ok(crate::linalg::tmul(df.as_ref(), evecs))
+    Ok(crate::kernels::linalg::tmul(df.as_ref(), evecs))
 }
 
 /// Checks shapes and couplings against each other and $k$.
@@ -313,7 +313,7 @@ pub(crate) fn validate(
             }
             for col in 0..rows.ncols() {
                 // One SIMD pass per column; the scan below only on failure.
-                if crate::vector::all_finite(rows.col_as_slice(col)) {
+                if crate::kernels::vector::all_finite(rows.col_as_slice(col)) {
                     continue;
                 }
                 for row in 0..rows.nrows() {

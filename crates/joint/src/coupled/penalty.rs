@@ -12,7 +12,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::linalg::{diag_mul, tmul};
+use crate::kernels::linalg::{diag_mul, tmul};
 
 /// The off-diagonality penalty of each shape.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -87,7 +87,7 @@ pub(crate) fn penalty(
             Penalty::Ordered => r[(i, i)] - evals[i],
         };
     }
-    let value = crate::linalg::norm2(r.as_ref());
+    let value = crate::kernels::linalg::norm2(r.as_ref());
     if let Some(g) = grad {
         faer::linalg::matmul::matmul(
             g.as_mut(),
@@ -104,7 +104,7 @@ pub(crate) fn penalty(
 /// The Hessian-vector product of the penalty at `a` along `z`, times
 /// `weight`, **added** to `out`: with $R = M - T$ (the residual of the
 /// value) and $\dot M = Z^\top\Lambda A + A^\top\Lambda Z$,
-/// $\nabla^2 p(A)[Z] = 4\Lambda Z R + 4\Lambda A \dot R$, $\dot R = \dot M$
+/// $\nabla^2 p(A)\lbrack Z\rbrack = 4\Lambda Z R + 4\Lambda A \dot R$, $\dot R = \dot M$
 /// for eq. 11 and $\dot M - \operatorname{Diag}(\dot M)$ for eq. 9.
 pub(crate) fn penalty_hessian(
     penalty: Penalty,
@@ -164,9 +164,9 @@ pub(crate) fn penalty_hessian(
 /// product: $(\Lambda A)^\top$ ($k\times k'$), $[\,\cdot\;A\,]$
 /// ($k'\times 2k$, the direction goes in the first $k$ columns) and
 /// $[R;\,\cdot\,]$ ($2k\times k$, $\dot R$ goes in the last $k$ rows), so a
-/// product is two faer calls: $\dot N = (\Lambda A)^\top Z$ and
-/// $W = [Z\;A]\,[R;\dot R]$ (at $k = 20$, $k' = 40$ 1.9 µs against 2.6 µs for
-/// $Z^\top(\Lambda A)$, $ZR$ and $A\dot R$ separately).
+/// product is two faer calls, $\dot N = (\Lambda A)^\top Z$ and
+/// $W = [Z\;A]\,[R;\dot R]$: at the paper's sizes about three quarters of
+/// the time of the three products $Z^\top(\Lambda A)$, $ZR$ and $A\dot R$.
 #[derive(Debug)]
 pub(crate) struct PenaltyHessianWork {
     /// $\Lambda A$ and $R$.
@@ -206,7 +206,7 @@ impl PenaltyHessianWork {
 
 /// [`penalty_hessian`] with the products of the point cached in `work`
 /// ([`PenaltyHessianWork::set_point`]); **overwrites** `out` with
-/// $\nabla^2 p(A)[Z] = 4\Lambda(ZR + A\dot R)$, $\dot R = \dot M$ for
+/// $\nabla^2 p(A)\lbrack Z\rbrack = 4\Lambda(ZR + A\dot R)$, $\dot R = \dot M$ for
 /// eq. 11 and $\dot M - \operatorname{Diag}(\dot M)$ for eq. 9,
 /// $\dot M = \dot N + \dot N^\top$, $\dot N = (\Lambda A)^\top Z$ (two
 /// products, no allocation).
@@ -245,7 +245,9 @@ pub(crate) fn penalty_hessian_cached(
     );
     for j in 0..k {
         match out.as_mut().col_mut(j).try_as_col_major_mut() {
-            Some(o) => crate::vector::mul_into(o.as_slice_mut(), 4.0, evals, w.col_as_slice(j)),
+            Some(o) => {
+                crate::kernels::vector::mul_into(o.as_slice_mut(), 4.0, evals, w.col_as_slice(j))
+            }
             None => {
                 for ((o, x), l) in out
                     .as_mut()

@@ -94,7 +94,7 @@ impl StiefelProduct {
     pub fn inner(&self, xi: &[Mat<f64>], eta: &[Mat<f64>]) -> f64 {
         xi.iter()
             .zip(eta)
-            .map(|(a, b)| crate::linalg::inner(a.as_ref(), b.as_ref()))
+            .map(|(a, b)| crate::kernels::linalg::inner(a.as_ref(), b.as_ref()))
             .sum()
     }
 

@@ -14,16 +14,15 @@
 
 use faer::{Mat, MatRef};
 
-use crate::linalg::{inner, orthonormality_error, tmul};
+use crate::kernels::linalg::{inner, orthonormality_error, tmul};
 
 /// How a tangent step $A + \xi$ is mapped back onto the manifold.
 ///
 /// Both are second-order retractions of $\mathrm{St}(n,p)$ and agree to
-/// $O(\lVert\xi\rVert^2)$; they differ in cost. Measured on this machine
-/// (`benches/couple.rs`, `retraction/*`, $40 \times 20$, 2 shared cores):
-/// QR $\approx 30\,\mu s$, polar (thin SVD) $\approx 95\,\mu s$, and the
-/// optimizer needs the same number of iterations with either (tests:
-/// Brockett cost). QR is the default.
+/// $O(\lVert\xi\rVert^2)$; they differ in cost. QR is the default: about
+/// three times cheaper than the polar retraction's thin SVD at the paper's
+/// sizes (`benches/couple.rs`, `retraction/*`), and the optimizer needs the
+/// same number of iterations with either (tests: Brockett cost).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Retraction {
     /// $R_A(\xi) = \mathrm{qf}(A + \xi)$: the Q factor of the thin Householder
@@ -189,14 +188,14 @@ impl Stiefel {
         assert!(a.nrows() == self.rows && a.ncols() == self.cols);
         assert!(xi.nrows() == self.rows && xi.ncols() == self.cols);
         let y = Mat::from_fn(self.rows, self.cols, |i, j| a[(i, j)] + t * xi[(i, j)]);
-        if !crate::linalg::all_finite(y.as_ref()) {
+        if !crate::kernels::linalg::all_finite(y.as_ref()) {
             return Err(ManifoldError::NonFinite);
         }
         let out = match retraction {
             Retraction::Qr => cholesky_qr2(y.as_ref()).unwrap_or_else(|| qr_positive(y.as_ref())),
             Retraction::Polar => polar(y.as_ref())?,
         };
-        if !crate::linalg::all_finite(out.as_ref()) {
+        if !crate::kernels::linalg::all_finite(out.as_ref()) {
             return Err(ManifoldError::NonFinite);
         }
         Ok(out)
@@ -215,9 +214,9 @@ const CHOLQR_MIN_PIVOT_RATIO: f64 = 1e-6;
 /// rounding for well-conditioned $Y$ — always the case for a retraction,
 /// where $Y = A + \xi$ with $\xi$ tangent has $Y^\top Y = I + \xi^\top\xi$,
 /// all singular values $\ge 1$. About ten times faster than faer's
-/// Householder QR at $40\times 20$ (4 µs against 40 µs, `benches/couple.rs`,
-/// `retraction/qr`). `None` when $Y$ is too ill-conditioned (the caller
-/// falls back to Householder QR).
+/// Householder QR at $40\times 20$ (`benches/couple.rs`, `retraction/qr`).
+/// `None` when $Y$ is too ill-conditioned (the caller falls back to
+/// Householder QR).
 pub(crate) fn cholesky_qr2(y: MatRef<'_, f64>) -> Option<Mat<f64>> {
     let (n, p) = (y.nrows(), y.ncols());
     // Column-major copy: column j is q[j * n..(j + 1) * n].
@@ -292,5 +291,5 @@ pub(crate) fn qr_positive(y: MatRef<'_, f64>) -> Mat<f64> {
 /// The polar factor $UV^\top$ of $Y = U\Sigma V^\top$.
 pub(crate) fn polar(y: MatRef<'_, f64>) -> Result<Mat<f64>, ManifoldError> {
     let svd = y.thin_svd().map_err(|_| ManifoldError::SvdFailed)?;
-    Ok(crate::linalg::mul(svd.U(), svd.V().transpose()))
+    Ok(crate::kernels::linalg::mul(svd.U(), svd.V().transpose()))
 }

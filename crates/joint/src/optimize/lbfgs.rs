@@ -5,10 +5,10 @@ use std::time::Instant;
 
 use faer::Mat;
 
-use super::flat::{self, Layout, Scratch};
 use super::line_search::{Point, Search, Work};
 use super::{Info, Method, OptimizeError, Params, StopReason};
 use crate::Cost;
+use crate::kernels::flat::{self, Layout, Scratch};
 use crate::manifold::StiefelProduct;
 
 /// A stored curvature pair (flat vectors), kept in the tangent space of

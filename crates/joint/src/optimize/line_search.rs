@@ -3,8 +3,8 @@
 use faer::Mat;
 
 use super::LineSearchParams;
-use super::flat::{self, Layout, Scratch};
 use crate::Cost;
+use crate::kernels::flat::{self, Layout, Scratch};
 use crate::manifold::{ManifoldError, Retraction, StiefelProduct};
 
 /// A point with its objective and (flat) Riemannian gradient.

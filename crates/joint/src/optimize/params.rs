@@ -16,8 +16,9 @@ pub enum Method {
     /// ([`Cost::hessian_vector`](crate::Cost::hessian_vector)), preconditioned
     /// by the cost's preconditioner; see [`TrustRegionParams`]. The default
     /// of the coupled problem ([`CoupleParams::new`](crate::CoupleParams::new)):
-    /// there it needs 10–40× fewer outer iterations than L-BFGS and is
-    /// faster per solve (see the [module docs](super)).
+    /// there it needs 10–40 times fewer outer iterations than L-BFGS and is
+    /// faster per solve except on nearly degenerate spectra (see the
+    /// [module docs](super#which-method)).
     TrustRegion,
 }
 
@@ -41,19 +42,19 @@ pub struct TrustRegionParams {
     pub kappa: f64,
     /// $\theta$ of the inner stopping rule. Default $0.25$: with the
     /// preconditioned gradient norms of the coupled problem
-    /// ($\lVert r_0\rVert \lesssim 10^{-1}$) the old $\theta = 1$ made every
+    /// ($\lVert r_0\rVert \lesssim 10^{-1}$), $\theta = 1$ makes every
     /// inner solve quadratic-accurate, which costs more Hessian products
-    /// than the extra outer iterations of a looser solve (random problems,
-    /// seeds 1/2: 474/852 products at $\kappa = 0.1$, $\theta = 1$, radius
-    /// factor 1 against 276/329 now; real pairs 2349/1176 against 1073/625).
+    /// (about twice as many on the random and real-data bench problems)
+    /// than the few extra outer iterations of a looser solve.
     pub theta: f64,
     /// $\rho'$, the acceptance threshold, in $[0, 1/4)$. Default $0.1$.
     pub rho_prime: f64,
     /// The initial radius, in the norm of the preconditioner (the
     /// $P^{-1}$-norm; the Frobenius norm without one), as a multiple of the
     /// length $\sqrt{\langle g, Pg\rangle}$ of the preconditioned gradient
-    /// step. Default $3$ (1, 2, 3, 10 and 100 were measured; the count is
-    /// sensitive to it by ±20 %, 3 was best on the random and real pairs).
+    /// step. Default $3$: the number of Hessian products varies by about
+    /// ±20 % with this factor, without a trend, between 1 and 100; 3 did
+    /// best on the random and real-data bench problems.
     pub initial_radius_factor: f64,
     /// The largest radius as a multiple of the initial one. Default $10^3$.
     pub max_radius_factor: f64,
@@ -124,10 +125,9 @@ pub struct Params {
     /// Transport every stored pair to the new tangent space at each
     /// iteration (the textbook Riemannian L-BFGS), instead of forming only the
     /// newest pair in the new tangent space and projecting the two-loop
-    /// result onto it. Default `false`: on random coupled problems
-    /// ($k' = 40$, $k = 20$, $l = 40$, four seeds) both needed about the same
-    /// number of iterations (634/641, 818/820, 1656/1355, 1120/1028), and skipping
-    /// the $4m$ projections per iteration halves its cost. The projected
+    /// result onto it. Default `false`: on random coupled problems both
+    /// need about the same number of iterations, and skipping the $4m$
+    /// projections per iteration halves its cost. The projected
     /// direction $d = -\Pi_x(Hg)$ is still a descent direction, since $H$
     /// is positive definite and $g$ tangent: $\langle g, d\rangle = -\langle g, Hg\rangle$.
     pub transport_memory: bool,

@@ -23,9 +23,9 @@ use std::time::Instant;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 
-use super::flat::{self, Layout, Scratch};
 use super::{Info, OptimizeError, Params, StopReason};
 use crate::Cost;
+use crate::kernels::flat::{self, Layout, Scratch};
 use crate::manifold::StiefelProduct;
 
 /// A rejected step counts as a stall when the model decrease is below this

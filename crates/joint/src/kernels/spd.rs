@@ -24,17 +24,18 @@
 //! update), which makes the pass bound by the multiply-adds rather than by
 //! the loads and stores of the triangle.
 //!
-//! On the bench problem ($k = 20$, $L = 40$; 2 vCPUs, AVX2) the 20 cores
-//! take about 70 µs, the sweeps about 45 µs of it, against about 250 µs for
-//! faer's Cholesky factorization and explicit inverse one matrix at a time;
-//! they agree with those to about $10^{-14}$ relative to the largest entry.
+//! At the paper's sizes ($k = 20$, $L = 40$) the batched cores take about a
+//! third of the time of faer's Cholesky factorization and explicit inverse
+//! one matrix at a time, and agree with those to about $10^{-14}$ relative
+//! to the largest entry.
 
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
 /// Runs `op` at AVX2 width where the CPU has it, even with AVX-512: the
 /// kernels here are tuned for four lanes (4×4 register transposes, batches
-/// of four triangles that stay in L1; at eight lanes a batch is 52 KB and
-/// `CoupledProblem::new` measured 230–245 against 180–205 µs).
+/// of four triangles that stay in L1). At eight lanes a batch is 52 KB, no
+/// longer fits in L1, and building the preconditioner is about a quarter
+/// slower.
 fn at_avx2_width<Op: WithSimd>(op: Op) -> Op::Output {
     #[cfg(any(target_arch = "x86", target_arch = "x86_64"))]
     if let Some(simd) = faer::traits::pulp::x86::V3::try_new() {
@@ -52,9 +53,9 @@ fn packed(l: usize, a: usize, b: usize) -> usize {
 
 /// Pivots swept per pass over the triangle: the update of a pass is of
 /// rank `BLOCK`, so each entry is loaded and stored once per `BLOCK`
-/// multiply-adds instead of once per multiply-add. Eight measured fastest
-/// at $L = 40$ (of 1–16): the multipliers of a column stay in eight of the
-/// sixteen AVX2 registers; a remainder of $L$ is swept by four and by one.
+/// multiply-adds instead of once per multiply-add. Eight is the fastest of
+/// 1–16 at $L = 40$: the multipliers of a column stay in eight of the
+/// sixteen AVX2 registers. A remainder of $L$ is swept by four and by one.
 const BLOCK: usize = 8;
 
 /// Columns of $G^\top$ for the pairs of columns `b0..b1`: with `jt` $= J^\top$

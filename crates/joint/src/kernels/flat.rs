@@ -1,7 +1,9 @@
-//! Allocation-free kernels of the line-search methods on *flat* tangent
-//! vectors: one `Vec<f64>` holding every factor column-major, factor after
-//! factor ([`Layout`]). Points stay `Mat<f64>` (the [`Cost`](crate::Cost)
-//! interface); all scratch is allocated once per run ([`Scratch`]).
+//! The optimizers' *flat* tangent vectors: one `Vec<f64>` holding every
+//! factor column-major, factor after factor ([`Layout`]), and the
+//! allocation-free tangent projection and QR retraction on them. Points stay
+//! `Mat<f64>` (the [`Cost`](crate::Cost) interface); all scratch is
+//! allocated once per run ([`Scratch`]). The vector operations are the SIMD
+//! kernels of [`super::vector`], re-exported here.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
@@ -73,7 +75,7 @@ impl Layout {
     }
 }
 
-pub(crate) use crate::vector::{all_finite, axpy, axpy_dot, dot, dot3, scale};
+pub(crate) use super::vector::{all_finite, axpy, axpy_dot, dot, dot3, scale};
 
 /// Per-factor scratch of the projection and the retraction.
 #[derive(Debug)]
@@ -123,8 +125,8 @@ pub(crate) fn project(layout: &Layout, x: &[Mat<f64>], v: &mut [f64], scratch: &
 
 /// [`project`] at the point last given to [`Scratch::set_point`] (`x`):
 /// the same operation with $X_s^\top V_s$ formed from the stored
-/// transposes, which faer multiplies faster than a transposed view
-/// (0.73 against 1.0 µs at $20\times 40\times 20$).
+/// transposes, which faer multiplies faster than a transposed view (by
+/// about a quarter at the paper's sizes).
 pub(crate) fn project_at_point(
     layout: &Layout,
     x: &[Mat<f64>],
@@ -212,7 +214,7 @@ pub(crate) fn retract(
         let mut finite = true;
         for j in 0..c {
             let dj = &d[layout.offsets[s] + j * r..layout.offsets[s] + (j + 1) * r];
-            finite &= crate::vector::add_scaled(y.col_as_slice_mut(j), a.col_as_slice(j), t, dj);
+            finite &= super::vector::add_scaled(y.col_as_slice_mut(j), a.col_as_slice(j), t, dj);
         }
         if !finite {
             return Err(ManifoldError::NonFinite);

@@ -1,10 +1,14 @@
-//! The top-level entry: [`couple`].
+//! The entry point: [`couple`] builds the [`CoupledProblem`], picks the
+//! start ([`Init`]: eq. 17, identity or the Procrustes limit of eqs. 12–13),
+//! runs the optimizer and reports the paper's diagnostics ([`CoupleInfo`]).
 
 use faer::Mat;
 
 use super::input::{Coupling, ShapeSpectrum};
+use super::objective::ObjectiveTerms;
 use super::penalty::Penalty;
-use super::problem::{CoupledProblem, CouplingScaling, EigenvalueScaling, ObjectiveTerms};
+use super::problem::CoupledProblem;
+use super::scaling::{CouplingScaling, EigenvalueScaling};
 use crate::error::JointError;
 use crate::init::{sides, sign_init, spanning_tree};
 use crate::optimize::{self, OptimizeError};
@@ -13,7 +17,7 @@ use crate::optimize::{self, OptimizeError};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Init {
     /// Eq. 17: identity for the root, sign flips fixed along a spanning tree
-    /// of the coupling graph ([`sign_init`](crate::init::sign_init)); with
+    /// of the coupling graph ([`sign_init`]); with
     /// `cluster_tolerance` $\tau$, Procrustes rotations inside clusters of
     /// eigenvalues closer than $\tau\lambda_{\max}$ (`None`: eq. 17 exactly).
     /// Default ([`Init::DEFAULT`]): $\tau = 10^{-3}$, well below the typical
@@ -67,9 +71,9 @@ pub struct CoupleParams {
     /// The optimizer: [`optimize::Params::default`] except for the method,
     /// the preconditioned Riemannian trust region
     /// ([`Method::TrustRegion`](optimize::Method::TrustRegion)) on the
-    /// problem's exact Hessian: at $k = 20$, $k' = 40$, $l = 40$ it is
-    /// 1.1–1.2× faster than L-BFGS on random problems and 1.4–2× on the
-    /// real pairs (see the [`optimize`] module docs).
+    /// problem's exact Hessian, faster than L-BFGS at the paper's sizes
+    /// except on nearly degenerate spectra (see the [`optimize`] module
+    /// docs, *Which method*).
     pub optimizer: optimize::Params,
 }
 
@@ -224,7 +228,7 @@ fn initial_point(
                     x[node.shape] = p.b;
                     root_done[parent] = true;
                 } else {
-                    let fixed = crate::linalg::mul(rows_parent, x[parent].as_ref());
+                    let fixed = crate::kernels::linalg::mul(rows_parent, x[parent].as_ref());
                     x[node.shape] =
                         crate::procrustes::procrustes_fixed(fixed.as_ref(), rows_child)?;
                 }

@@ -1,15 +1,22 @@
-//! SIMD kernels on contiguous slices: on flat tangent vectors (the L-BFGS
-//! two-loop recursion and the curvature pairs) dot products,
-//! $y \leftarrow y + \alpha x$ and their fused forms; for the
-//! preconditioner a small matrix-vector product.
+//! SIMD kernels on contiguous slices: for the optimizers' flat tangent
+//! vectors (the L-BFGS two-loop recursion, the curvature pairs, the
+//! truncated CG) dot products, $y \leftarrow y + \alpha x$ and their fused
+//! forms, the retraction's trial point and finiteness checks; for the
+//! preconditioner entrywise products and a small register-blocked matrix
+//! product; [`Aligned`] storage.
 //!
 //! The crate is compiled for the baseline target (SSE2), so plain loops
 //! run two lanes wide; these kernels dispatch at run time to the widest
 //! instruction set `pulp` (faer's SIMD layer) finds (AVX-512 with the
 //! workspace's `x86-v4` feature, else AVX2 + FMA), with fused
-//! multiply-adds and four independent accumulators. On the bench problem
-//! ($n = 1600$) one fused update-and-dot pass takes about a quarter of the
-//! time of the SSE2 loop it replaces.
+//! multiply-adds and up to four independent accumulators. At the paper's
+//! sizes ($n = 1600$ entries) one fused update-and-dot pass takes about a
+//! quarter of the time of the plain SSE2 loop.
+//!
+//! Every kernel accepts slices of any alignment and length (a SIMD body
+//! and a scalar tail) and panics when the lengths differ. Reductions sum
+//! in a fixed order set by the length and the SIMD width, so they agree
+//! with the scalar sums to rounding, not bit for bit.
 
 use faer::traits::pulp::{self, Arch, Simd, WithSimd};
 
@@ -18,9 +25,9 @@ const ALIGN: usize = 64;
 
 /// A `[f64]` that starts on a 64-byte boundary, so that SIMD loads of a
 /// slice whose length is a multiple of the vector width never straddle a
-/// cache line (a plain `Vec<f64>` is only 16-byte aligned). The twenty
-/// $40\times 40$ preconditioner cores are applied 1.9× faster from aligned
-/// storage (2.35 against 4.4 µs per application, AVX2).
+/// cache line (a plain `Vec<f64>` is only 16-byte aligned). The
+/// preconditioner's $40\times 40$ cores apply about twice as fast from
+/// aligned storage, since misaligned AVX2 loads straddle cache lines.
 #[derive(Debug, Default)]
 pub(crate) struct Aligned {
     buf: Vec<f64>,
@@ -362,9 +369,11 @@ pub(crate) fn sub_mul_into(out: &mut [f64], x: &[f64], d: &[f64], y: &[f64]) {
 /// width) of one right-hand side, or six of a pair, stay in registers for
 /// a whole pass over the columns of $A$, so $A$ is read once per pair of
 /// right-hand sides and each column issues that many independent fused
-/// multiply-adds. The earlier kernel kept sixteen rows and finished the
-/// rest one vector at a time, a chain of $n$ dependent multiply-adds that
-/// made the $40\times 40$ product latency-bound (three times slower).
+/// multiply-adds. Fewer rows per pass with the rest finished one vector at
+/// a time would leave a chain of $n$ dependent multiply-adds, latency-bound
+/// (about three times slower at $40\times 40$). For the $k$ cores of the
+/// preconditioner the kernel takes less than half the time of $k$ faer
+/// calls.
 ///
 /// # Panics
 ///
