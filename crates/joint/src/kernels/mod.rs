@@ -30,11 +30,14 @@
 //!   and any length (a SIMD body and a scalar tail). [`vector::Aligned`]
 //!   gives 64-byte alignment where it pays: the preconditioner's cores,
 //!   read whole at every application.
-//! - **Determinism.** Each kernel's order of operations depends only on the
-//!   lengths and on the instruction set found at run time, never on the
-//!   data or on timing; everything is single-threaded ([`faer::Par::Seq`]).
-//!   Results are bit-for-bit reproducible on one machine; across machines
-//!   with different SIMD widths they agree to rounding.
+//! - **Determinism.** A SIMD kernel's order of operations depends only on
+//!   the lengths and on the instruction set found at run time, never on
+//!   timing; everything is single-threaded ([`faer::Par::Seq`]). Results
+//!   are bit-for-bit reproducible on one machine; across machines with
+//!   different SIMD widths they agree to rounding. Callers rely on this:
+//!   the trust region's Hessian-product counts change with the last bits
+//!   of the preconditioner, so a change to a kernel's order of operations
+//!   is a change of behaviour.
 //!
 //! # What is SIMD and why
 //!

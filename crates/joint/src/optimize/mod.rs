@@ -36,11 +36,11 @@
 //!
 //! # Which method
 //!
-//! The trust region needs an exact Hessian-vector product
-//! ([`Cost::hessian_vector`](crate::Cost::hessian_vector)) to pay off, so
-//! the generic default is L-BFGS, which needs only gradients (a cost
-//! without a Hessian gets a forward difference of the gradient in the trust
-//! region, one more gradient per inner step). The coupled problem has an
+//! The trust region works from Hessian-vector products
+//! ([`Cost::hessian_vector`](crate::Cost::hessian_vector)); a cost without
+//! an exact one gets a forward difference of the gradient, one more
+//! gradient evaluation per inner step. So the generic default is L-BFGS,
+//! which needs only gradients. The coupled problem has an
 //! exact Hessian and a preconditioner that inverts its coupling part
 //! exactly; there the trust region needs 10–40 times fewer outer iterations
 //! than L-BFGS and is faster per solve, by about a quarter on random
@@ -61,7 +61,8 @@
 //! vectors, gradients, directions and curvature pairs are *flat* `Vec<f64>`s
 //! (every factor column-major, one after another), allocated once per run:
 //! no iteration allocates. The QR retraction is Cholesky QR in place (one
-//! pass when $X + t\xi$ is well conditioned, Householder QR when it is not);
+//! pass when $X + t\xi$ is well conditioned, two when less so, Householder
+//! QR when it is ill-conditioned);
 //! the Wolfe test needs no transport; L-BFGS applies the preconditioner to
 //! $q$ and $y$ in one call and the trust region once per inner step
 //! ([`Cost::precondition_flat`](crate::Cost::precondition_flat)), and the
