@@ -12,7 +12,7 @@
 //! timed (setup, start and diagnostics included); `examples/count.rs` counts
 //! the optimizer's work and times it alone, `examples/inner.rs` times the
 //! trust region's building blocks. Measured numbers and what they decided:
-//! `docs/PERFORMANCE-joint.md`.
+//! `docs/PERFORMANCE.md`.
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use std::hint::black_box;

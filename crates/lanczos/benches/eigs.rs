@@ -6,7 +6,7 @@
 //! The comparison with scipy's `eigsh` (ARPACK + SuperLU shift-invert on
 //! the same Matrix Market files and shift) is `cargo xtask bench --scipy`;
 //! the targets of issue #4 (≤ 0.3× scipy's time for k = 50, ≤ 0.2× for
-//! k = 200) and the results are in `docs/PERFORMANCE-lanczos.md`.
+//! k = 200) and the results are in `docs/PERFORMANCE.md`.
 #![allow(clippy::unwrap_used)]
 
 use std::time::Duration;

@@ -65,7 +65,7 @@
 //! full eigensolve; no tuning of the parameters closed the gap on real
 //! meshes. So AMD stays the default and this module is compiled only with
 //! the `nested-dissection` feature. Measurements:
-//! `docs/PERFORMANCE-lanczos.md`.
+//! `docs/PERFORMANCE.md`.
 
 use std::collections::BinaryHeap;
 

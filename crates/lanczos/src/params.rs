@@ -86,7 +86,7 @@ pub struct Params {
     /// BLAS-3 with $b$ columns, and more solves, which are several times
     /// cheaper per vector with many right-hand sides: at $k = 200$ a block
     /// of 24 beats a block of 8, at $k = 50$ a block of 8 is fastest
-    /// (`docs/PERFORMANCE-lanczos.md`). An eigenvalue of
+    /// (`docs/PERFORMANCE.md`). An eigenvalue of
     /// exact multiplicity above $b$ may lose copies in exact arithmetic; the
     /// inertia check ([`Params::verify_inertia`]) detects it and reruns with
     /// a fresh random block.

@@ -54,7 +54,7 @@ pub enum Ordering {
     /// longer than AMD's, and computing the ordering takes about six times
     /// as long as AMD with its symbolic analysis, which eats the faster
     /// solves of a full eigensolve. Measurements:
-    /// `docs/PERFORMANCE-lanczos.md`.
+    /// `docs/PERFORMANCE.md`.
     #[cfg(feature = "nested-dissection")]
     NestedDissection,
     /// Nested dissection with explicit parameters (for tuning and

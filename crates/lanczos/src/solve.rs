@@ -110,7 +110,7 @@ const EXTRA_COLUMNS: usize = 80;
 /// Why the last clause: on the icospheres at $k = 50$ the wider basis
 /// takes a sixth fewer solves and half the restarts; for $k \le 30$ a
 /// wider basis does not help, and from $k \approx 70$ on $2k'$ dominates
-/// anyway (`docs/PERFORMANCE-lanczos.md`).
+/// anyway (`docs/PERFORMANCE.md`).
 pub(crate) fn basis_size(params: &Params, want: usize) -> usize {
     let b = params.block();
     let m = params.max_basis.unwrap_or_else(|| {

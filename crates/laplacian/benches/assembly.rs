@@ -5,7 +5,7 @@
 //!
 //! Run with `cargo bench -p cqhb-laplacian`; results, and libigl's
 //! `cotmatrix + massmatrix` on the same meshes for reference, are in
-//! `docs/PERFORMANCE-lanczos.md`.
+//! `docs/PERFORMANCE.md`.
 
 use std::hint::black_box;
 use std::time::Duration;

@@ -37,7 +37,7 @@
 //! $b = 8$ is the fastest block for $k = 50$. The solves and all dense
 //! kernels run sequentially: on two cores the threads share one memory
 //! bus and a parallel solve was slower inside the iteration.
-//! Measurements: `docs/PERFORMANCE-lanczos.md`.
+//! Measurements: `docs/PERFORMANCE.md`.
 
 mod orthogonalize;
 mod restart;
