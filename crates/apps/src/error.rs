@@ -48,6 +48,42 @@ pub enum AppsError {
         /// Vertices of the shape.
         n_vertices: usize,
     },
+    /// A coupling has no correspondences (or no functions).
+    #[error("coupling {coupling} ({between}): no correspondences")]
+    EmptyCoupling {
+        /// Index of the coupling.
+        coupling: usize,
+        /// The two shapes, by name.
+        between: String,
+    },
+    /// A mesh has fewer vertices than the eigenpairs asked of it.
+    #[error("{name}: has {n_vertices} vertices, fewer than k' = {k_prime} eigenpairs")]
+    TooFewVertices {
+        /// Index of the shape.
+        shape: usize,
+        /// Its name.
+        name: String,
+        /// Its vertices.
+        n_vertices: usize,
+        /// $k'$.
+        k_prime: usize,
+    },
+    /// A function matrix of a function coupling does not have one row per vertex.
+    #[error(
+        "coupling {coupling}: the functions on {name} have {rows} rows, the mesh has {n_vertices} vertices"
+    )]
+    FunctionRows {
+        /// Index of the coupling.
+        coupling: usize,
+        /// Index of the shape.
+        shape: usize,
+        /// Its name.
+        name: String,
+        /// Rows given.
+        rows: usize,
+        /// Vertices of the shape.
+        n_vertices: usize,
+    },
     /// A parameter is out of its domain.
     #[error("invalid parameter {name}: {reason}")]
     InvalidParameter {

@@ -4,9 +4,11 @@
 //! mesh → $(W, D)$ ([`cqhb_laplacian`]) → eigenbasis $(\bar\Lambda, \bar\Phi)$
 //! ([`cqhb_lanczos`]) → coupled basis $\hat\Phi = \bar\Phi A$ ([`cqhb_joint`]).
 //!
-//! - [`basis`]: [`SpectralBasis`], one shape's $W$, $D$ and eigenpairs.
-//! - [`couple`]: [`couple_bases`], coupled bases of several shapes from
-//!   point correspondences.
+//! - [`pipeline`]: the pipeline as a library — [`SpectralBasis`] (one
+//!   shape's $W$, $D$ and eigenpairs), [`compute_bases`](pipeline::compute_bases),
+//!   [`couple`](pipeline::couple) (coupled bases over a graph of point or
+//!   function correspondences, optimized, Procrustes or band-wise) and
+//!   [`run`](pipeline::run), all of it from meshes.
 //! - [`fmap`]: functional maps (`fmap_12` from a `p2p_21`) and their
 //!   diagonality.
 //! - [`geodesic`]: heat-method geodesic distances, geodesic diameter.
@@ -27,8 +29,6 @@
 
 #![deny(missing_docs)]
 
-pub mod basis;
-pub mod couple;
 pub mod demo;
 pub mod descriptors;
 pub mod editing;
@@ -37,10 +37,12 @@ pub mod eval;
 pub mod fmap;
 pub mod geodesic;
 pub mod matching;
+pub mod pipeline;
 pub mod pose;
 pub mod sample;
 pub mod similarity;
 
-pub use basis::{BasisParams, BasisTimings, SpectralBasis};
-pub use couple::{Correspondence, CoupledBases, couple_bases};
 pub use error::AppsError;
+pub use pipeline::{
+    BasisParams, BasisTimings, Correspondence, CoupledBases, SpectralBasis, couple_bases,
+};

@@ -8,14 +8,14 @@ use std::time::Instant;
 use cqhb_joint::CoupleParams;
 use faer::{Mat, MatRef};
 
-use crate::basis::{SpectralBasis, mass_times};
-use crate::couple::{Correspondence, couple_bases};
 use crate::descriptors::{hks_default_times, landmark_heat_kernels};
 use crate::error::AppsError;
 use crate::fmap::{
     FmapParams, IcpParams, ZoomOutParams, fmap_from_p2p, icp_refine, multiplication_operator,
     p2p_from_fmap, solve_diagonal_fmap, solve_fmap, zoomout,
 };
+use crate::pipeline::basis::{SpectralBasis, mass_times};
+use crate::pipeline::{Correspondence, couple_bases};
 use crate::sample::random_subset;
 
 /// Which bases and which functional-map problem.
@@ -121,7 +121,7 @@ pub struct Match {
     /// The map before refinement ($k\times k$).
     pub initial_fmap_12: Mat<f64>,
     /// Coupled bases when [`MatchMethod::Coupled`] was used.
-    pub coupled: Option<crate::couple::CoupledBases>,
+    pub coupled: Option<crate::pipeline::CoupledBases>,
     /// ICP alternations done (0 without ICP).
     pub icp_iterations: usize,
     /// Re-coupling rounds done.

@@ -2,8 +2,8 @@
 
 use faer::{Mat, MatRef};
 
-use crate::basis::mass_times;
 use crate::error::AppsError;
+use crate::pipeline::basis::mass_times;
 
 /// Which coefficients move from the source to the target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,9 +8,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use cqhb_joint::CoupleParams;
 use faer::Mat;
 
-use crate::basis::SpectralBasis;
-use crate::couple::{Correspondence, couple_bases};
 use crate::error::AppsError;
+use crate::pipeline::basis::SpectralBasis;
+use crate::pipeline::{Correspondence, couple_bases};
 
 /// Parameters of [`dissimilarity_matrix`].
 #[derive(Debug, Clone, PartialEq)]
@@ -109,7 +109,7 @@ pub fn dissimilarity_matrix_with_progress(
                             let d =
                                 0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
                             if let Ok(mut r) = results.lock() {
-                                r.push((i, j, d, c.converged, c.optimize_seconds));
+                                r.push((i, j, d, c.info.converged, c.info.timings.optimize));
                                 progress(r.len(), pairs.len());
                             }
                         }

@@ -306,16 +306,37 @@ pub struct CoupleArgs {
     /// 0 ↔ vertex j of mesh 1). With more: I:J:FILE once per coupled pair.
     /// FILE may be `identity` for meshes sharing one connectivity (vertex i ↔
     /// vertex i; use with --sample), or `A.vts,B.vts`: two line-aligned
-    /// index lists (TOSCA's; add --one-based).
-    #[arg(long, required = true)]
+    /// index lists (TOSCA's; add --corr-one-based).
+    #[arg(long, required_unless_present = "functions")]
     pub corr: Vec<String>,
-    /// Indices in the correspondence files start at 1 (default 0).
+    /// Indices in the --corr files start at 1 (default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub corr_one_based: bool,
     /// Keep only this many correspondences per pair, spread by farthest-point
     /// sampling on the first mesh of the pair.
     #[arg(long)]
     pub sample: Option<usize>,
+    /// Coupling by corresponding functions: A.npy,B.npy (two meshes) or
+    /// I:J:A.npy,B.npy, once per coupled pair. A is an n_I × q float64
+    /// matrix (C order, one function per column, one row per vertex of mesh
+    /// I), B the n_J × q matrix of the corresponding functions on mesh J,
+    /// column-aligned with A; a vector is one function.
+    #[arg(long, value_name = "SPEC")]
+    pub functions: Vec<String>,
+    /// Frequency weights V of eq. 10 on every coupling: a text file of k
+    /// numbers, one per line (v_1 … v_k, finite, non-negative, typically
+    /// decreasing; blank lines and `#` comments skipped). Default V = I.
+    #[arg(long, value_name = "FILE")]
+    pub weights: Option<PathBuf>,
+    /// The μ → ∞ limit in closed form (orthogonal Procrustes, eqs. 12–13):
+    /// minimizes the coupling residual alone, ignoring --mu and --penalty.
+    #[arg(long, conflicts_with = "band")]
+    pub procrustes: bool,
+    /// Band-wise coupling (paper §3): the first k eigenfunctions split into
+    /// k/SIZE bands of SIZE consecutive ones, one small problem each. SIZE
+    /// must divide --k; the paper asks for SIZE above the number of points.
+    #[arg(long, value_name = "SIZE")]
+    pub band: Option<usize>,
     #[command(flatten)]
     pub options: CoupleOptions,
     /// Output folder (created if missing).
@@ -373,9 +394,9 @@ pub struct MatchArgs {
     /// `A.vts,B.vts`, or `identity`.
     #[arg(long)]
     pub corr: String,
-    /// Indices in the correspondence and truth files start at 1.
+    /// Indices in the --corr files start at 1 (default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub corr_one_based: bool,
     /// Use only this many correspondences (farthest-point samples on MESH_1).
     #[arg(long)]
     pub sample: Option<usize>,
@@ -405,6 +426,9 @@ pub struct MatchArgs {
     /// Ground truth to evaluate against (same syntax as --corr), optional.
     #[arg(long)]
     pub truth: Option<String>,
+    /// Indices in the --truth files start at 1 (default 0).
+    #[arg(long, requires = "truth")]
+    pub truth_one_based: bool,
     #[command(flatten)]
     pub options: CoupleOptions,
     /// Output folder (created if missing).
@@ -421,15 +445,19 @@ pub struct EvalArgs {
     pub mesh_1: PathBuf,
     /// The shape whose vertices are mapped.
     pub mesh_2: PathBuf,
-    /// The map: line i holds the vertex of MESH_1 for vertex i of MESH_2.
+    /// The map: line i holds the vertex of MESH_1 for vertex i of MESH_2
+    /// (0-based, as `cqhb match` writes it).
     #[arg(long)]
     pub p2p: PathBuf,
+    /// Indices in --p2p start at 1 (default 0).
+    #[arg(long)]
+    pub p2p_one_based: bool,
     /// Ground truth (`i j` pairs, `A.vts,B.vts` or `identity`).
     #[arg(long)]
     pub truth: String,
-    /// Indices in --p2p and --truth start at 1.
+    /// Indices in the --truth files start at 1 (default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub truth_one_based: bool,
     /// Write the report (mean, curve) to this JSON file as well.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -455,9 +483,9 @@ pub struct PoseArgs {
     /// Correspondences `i j` (vertex i of SOURCE ↔ vertex j of TARGET), `A,B` index lists or `identity`.
     #[arg(long)]
     pub corr: String,
-    /// Indices start at 1.
+    /// Indices in the --corr files start at 1 (default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub corr_one_based: bool,
     /// Use only this many correspondences (farthest-point samples on SOURCE).
     #[arg(long)]
     pub sample: Option<usize>,
@@ -489,9 +517,12 @@ pub struct EditArgs {
     /// Anchors on MESH_0: lines `vertex dx dy dz`.
     #[arg(long)]
     pub anchors: PathBuf,
-    /// Indices (in --corr and --anchors) start at 1.
+    /// Indices in the --corr files start at 1 (default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub corr_one_based: bool,
+    /// Vertex indices in --anchors start at 1 (default 0).
+    #[arg(long)]
+    pub anchors_one_based: bool,
     /// Use only this many correspondences.
     #[arg(long)]
     pub sample: Option<usize>,
@@ -517,9 +548,9 @@ pub struct SimilarityArgs {
     /// in the order of the meshes.
     #[arg(long, required = true, num_args = 2..)]
     pub landmarks: Vec<PathBuf>,
-    /// Indices start at 1 (TOSCA's .vts are).
+    /// Indices in the --landmarks files start at 1 (TOSCA's .vts are; default 0).
     #[arg(long)]
-    pub one_based: bool,
+    pub landmarks_one_based: bool,
     /// Correspondences per pair: farthest-point samples of the first mesh's landmarks.
     #[arg(long, default_value_t = 25)]
     pub points: usize,

@@ -19,7 +19,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use cqhb_apps::demo::demo_pair;
 use cqhb_apps::fmap::{fmap_from_p2p, off_diagonal_ratio};
-use cqhb_apps::{Correspondence, SpectralBasis, couple_bases};
+use cqhb_apps::pipeline::{Correspondence, Link};
 use cqhb_mesh::colormap::{Colormap, map_scalars};
 use cqhb_mesh::corr::IndexBase;
 use cqhb_mesh::{TriMesh, WriteOptions, write_path};
@@ -27,8 +27,9 @@ use faer::MatRef;
 use serde_json::json;
 
 use crate::args::DemoArgs;
-use crate::couple::{
-    compute_bases, couple_report, not_converged, parameters_json, validate_options, write_outputs,
+use crate::cmd_couple::{
+    couple_report, named, not_converged, parameters_json, pipeline_error, run_pipeline,
+    validate_options, write_outputs,
 };
 
 /// How many coupled basis functions are written as coloured meshes.
@@ -51,6 +52,9 @@ pub fn run(args: DemoArgs) -> Result<()> {
         target: 1,
         pairs: pair.correspondences(args.points),
     };
+    opts.params
+        .validate(&named(&refs))
+        .map_err(|e| pipeline_error(e, &names))?;
     let dir = &args.out;
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for (i, mesh) in pair.meshes.iter().enumerate() {
@@ -71,15 +75,13 @@ pub fn run(args: DemoArgs) -> Result<()> {
         .collect();
     cqhb_mesh::corr::write_pairs(dir.join("truth.txt"), &truth, IndexBase::Zero)?;
 
-    let t_eigs = Instant::now();
-    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
-    let eigensolve = t_eigs.elapsed().as_secs_f64();
-    let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
-    let coupled = couple_bases(&basis_refs, std::slice::from_ref(&corr), &opts.couple, true)?;
+    let out = run_pipeline(&refs, &[Link::Points(corr)], &opts)?;
+    let (bases, coupled) = (&out.bases, &out.coupled);
+    let eigensolve = coupled.info.timings.eigensolve;
 
     // The functional map of the known correspondence, fmap_01 = Φ₁ᵀ D₁ Π₁₀ Φ₀,
     // in the first k eigenfunctions and in the k coupled functions.
-    let k = opts.couple.k;
+    let k = opts.params.k();
     let fmap = |phi0: MatRef<'_, f64>, phi1: MatRef<'_, f64>| {
         fmap_from_p2p(phi0, phi1, &bases[1].laplacian.mass, &pair.p2p_10)
     };
@@ -111,17 +113,9 @@ pub fn run(args: DemoArgs) -> Result<()> {
 
     write_pictures(dir, &pair.meshes, &coupled.bases, [&c_eig, &c_coupled])?;
 
-    let corrs = [(corr, "corr.txt".to_string())];
-    let report = couple_report(
-        parameters_json(&opts),
-        &names,
-        &bases,
-        &coupled,
-        &corrs,
-        eigensolve,
-        t0,
-    );
-    write_outputs(dir, &bases, &coupled, report)?;
+    let files = [json!({ "file": "corr.txt" })];
+    let report = couple_report(parameters_json(&opts), &names, &out, &files, t0);
+    write_outputs(dir, &out, report)?;
     let demo = json!({
         "level": args.level,
         "vertices": [pair.meshes[0].n_vertices(), pair.meshes[1].n_vertices()],
@@ -131,7 +125,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             "eigenbases": r_eig,
             "coupled": r_coupled,
         },
-        "converged": coupled.converged,
+        "converged": coupled.info.converged,
         "seconds": t0.elapsed().as_secs_f64(),
     });
     let mut bytes = serde_json::to_vec_pretty(&demo)?;
@@ -142,7 +136,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         "cqhb demo: an ellipsoid and a bumpy sphere ({} vertices each), {} correspondences, k = {k}, k' = {}",
         pair.meshes[0].n_vertices(),
         args.points,
-        opts.basis.eigs.k
+        opts.params.k_prime()
     );
     println!(
         "  off/diag ratio of Φ̂ᵀWΦ̂ (0 = eigenbasis):  shape 0 {:.4}, shape 1 {:.4}",
@@ -156,12 +150,12 @@ pub fn run(args: DemoArgs) -> Result<()> {
         "  coupling residual {:.3} → {:.3}; eigensolves {eigensolve:.2} s, optimization {:.2} s ({} iterations)",
         coupled.info.initial_coupling_residual[0],
         coupled.info.coupling_residual[0],
-        coupled.optimize_seconds,
-        coupled.info.optimizer.iterations
+        coupled.info.timings.optimize,
+        coupled.info.optimizer.first().map_or(0, |o| o.iterations)
     );
     println!("  outputs in {}", dir.display());
-    if !coupled.converged {
-        return Err(not_converged(dir, &coupled));
+    if !coupled.info.converged {
+        return Err(not_converged(dir, coupled));
     }
     Ok(())
 }

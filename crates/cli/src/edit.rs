@@ -6,7 +6,7 @@ use cqhb_mesh::{TriMesh, WriteOptions, write_path};
 use serde_json::json;
 
 use crate::args::EditArgs;
-use crate::couple::coupled_pair;
+use crate::cmd_couple::coupled_pair;
 use crate::input_error;
 
 /// Lines `vertex dx dy dz` (blank lines and `#` comments skipped), vertices
@@ -60,11 +60,15 @@ pub fn run(args: EditArgs) -> Result<()> {
     let p = coupled_pair(
         [&args.mesh_0, &args.mesh_1],
         &args.corr,
-        args.one_based,
+        args.corr_one_based,
         args.sample,
         &args.options,
     )?;
-    let (anchors, disp) = read_anchors(&args.anchors, args.one_based, p.meshes[0].1.n_vertices())?;
+    let (anchors, disp) = read_anchors(
+        &args.anchors,
+        args.anchors_one_based,
+        p.meshes[0].1.n_vertices(),
+    )?;
     let params = EditParams {
         bending: args.bending,
         stretching: args.stretching,
@@ -95,7 +99,7 @@ pub fn run(args: EditArgs) -> Result<()> {
     }
     let report = json!({
         "anchors": anchors.len(),
-        "k": p.options.couple.k,
+        "k": p.options.params.k(),
         "bending": args.bending,
         "stretching": args.stretching,
         "alpha": (0..alpha.nrows()).map(|i| [alpha[(i, 0)], alpha[(i, 1)], alpha[(i, 2)]]).collect::<Vec<_>>(),

@@ -7,7 +7,7 @@ use cqhb_mesh::TriMesh;
 use serde_json::{Value, json};
 
 use crate::args::EvalArgs;
-use crate::couple::read_pairs_spec;
+use crate::cmd_couple::{index_base, read_named, read_pairs_spec};
 
 /// Largest threshold of the cumulative curve (fraction of √area).
 const CURVE_MAX: f64 = 0.25;
@@ -31,15 +31,18 @@ pub fn evaluate(mesh_1: &TriMesh, p2p_21: &[usize], truth: &[[u32; 2]]) -> Resul
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let base = crate::couple::index_base(args.one_based);
-    let m1 = crate::couple::read_named(&args.mesh_1, args.format)?;
-    let m2 = crate::couple::read_named(&args.mesh_2, args.format)?;
-    let p2p: Vec<usize> =
-        cqhb_mesh::corr::read_dense_map(&args.p2p, base, m2.1.n_vertices(), m1.1.n_vertices())?
-            .into_iter()
-            .map(|v| v as usize)
-            .collect();
-    let truth = read_pairs_spec(&args.truth, base, [&m1, &m2])?;
+    let m1 = read_named(&args.mesh_1, args.format)?;
+    let m2 = read_named(&args.mesh_2, args.format)?;
+    let p2p: Vec<usize> = cqhb_mesh::corr::read_dense_map(
+        &args.p2p,
+        index_base(args.p2p_one_based),
+        m2.1.n_vertices(),
+        m1.1.n_vertices(),
+    )?
+    .into_iter()
+    .map(|v| v as usize)
+    .collect();
+    let truth = read_pairs_spec(&args.truth, index_base(args.truth_one_based), [&m1, &m2])?;
     let report = evaluate(&m1.1, &p2p, &truth)?;
     println!(
         "mean geodesic error {:.4} (× √area of {}) over {} points",

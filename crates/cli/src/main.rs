@@ -10,8 +10,8 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod args;
+mod cmd_couple;
 mod convert;
-mod couple;
 mod demo;
 mod edit;
 mod eigs;
@@ -53,7 +53,7 @@ fn run(cli: args::Cli) -> anyhow::Result<()> {
         args::Command::Generate(a) => generate::run(a),
         args::Command::Laplacian(a) => laplacian::run(a),
         args::Command::Eigs(a) => eigs::run(a),
-        args::Command::Couple(a) => couple::run(a),
+        args::Command::Couple(a) => cmd_couple::run(a),
         args::Command::Demo(a) => demo::run(a),
         args::Command::Match(a) => matching::run(a),
         args::Command::Eval(a) => eval::run(a),

@@ -12,19 +12,19 @@ use anyhow::Result;
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::fmap::off_diagonal_ratio;
 use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::pipeline::subsample;
 use cqhb_mesh::TriMesh;
 use cqhb_mesh::corr::IndexBase;
 use serde_json::json;
 
 use crate::args::{MatchArgs, MethodArg, RefineArg};
-use crate::couple::{compute_bases, read_pairs_spec, subsample, validate_options};
+use crate::cmd_couple::{compute_bases, index_base, read_named, read_pairs_spec, validate_options};
 use crate::input_error;
 
 pub fn run(args: MatchArgs) -> Result<()> {
     let t0 = Instant::now();
-    let base = crate::couple::index_base(args.one_based);
-    let m1 = crate::couple::read_named(&args.mesh_1, args.format)?;
-    let m2 = crate::couple::read_named(&args.mesh_2, args.format)?;
+    let m1 = read_named(&args.mesh_1, args.format)?;
+    let m2 = read_named(&args.mesh_2, args.format)?;
     let refs: Vec<(String, &TriMesh)> = vec![(m1.0.clone(), &m1.1), (m2.0.clone(), &m2.1)];
     let mut opts = validate_options(&args.options, &refs)?;
     let refine = match args.refine {
@@ -33,25 +33,25 @@ pub fn run(args: MatchArgs) -> Result<()> {
         RefineArg::Zoomout => Refine::ZoomOut,
     };
     if matches!(refine, Refine::ZoomOut) {
-        if args.zoomout_k < opts.couple.k {
+        if args.zoomout_k < opts.params.k() {
             return Err(input_error!(
                 "--zoomout-k {} is below --k {}",
                 args.zoomout_k,
-                opts.couple.k
+                opts.params.k()
             ));
         }
-        opts.basis.eigs.k = opts.basis.eigs.k.max(args.zoomout_k);
+        opts.params.basis.eigs.k = opts.params.k_prime().max(args.zoomout_k);
         for (name, m) in &refs {
-            if m.n_vertices() < opts.basis.eigs.k {
+            if m.n_vertices() < opts.params.k_prime() {
                 return Err(input_error!(
                     "{name}: has {} vertices, fewer than the {} eigenpairs needed",
                     m.n_vertices(),
-                    opts.basis.eigs.k
+                    opts.params.k_prime()
                 ));
             }
         }
     }
-    let mut pairs = read_pairs_spec(&args.corr, base, [&m1, &m2])?;
+    let mut pairs = read_pairs_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
     if let Some(l) = args.sample {
         pairs = subsample(&pairs, &m1.1, l);
     }
@@ -59,11 +59,15 @@ pub fn run(args: MatchArgs) -> Result<()> {
         return Err(input_error!("--corr {:?}: no correspondences", args.corr));
     }
     let truth = match &args.truth {
-        Some(spec) => Some(read_pairs_spec(spec, base, [&m1, &m2])?),
+        Some(spec) => Some(read_pairs_spec(
+            spec,
+            index_base(args.truth_one_based),
+            [&m1, &m2],
+        )?),
         None => None,
     };
     let t_eigs = Instant::now();
-    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let bases = compute_bases(&refs, &opts.params.basis, opts.quiet)?;
     let eigensolve = t_eigs.elapsed().as_secs_f64();
     let params = MatchParams {
         method: match args.method {
@@ -72,8 +76,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             MethodArg::CoupledFull => MatchMethod::CoupledFull,
         },
         refine,
-        k: opts.couple.k,
-        couple: opts.couple,
+        k: opts.params.k(),
+        couple: opts.params.coupling.couple,
         zoomout: cqhb_apps::fmap::ZoomOutParams {
             k_final: args.zoomout_k,
             ..Default::default()
@@ -108,10 +112,11 @@ pub fn run(args: MatchArgs) -> Result<()> {
             "method": format!("{:?}", params.method).to_lowercase(),
             "refine": format!("{:?}", params.refine).to_lowercase(),
             "k": params.k,
-            "k_prime": opts.basis.eigs.k,
-            "mu": opts.couple.mu,
+            "k_prime": opts.params.k_prime(),
+            "mu": opts.params.coupling.couple.mu,
             "points": pairs.len(),
-            "one_based": args.one_based,
+            "corr_one_based": args.corr_one_based,
+            "truth_one_based": args.truth_one_based,
         },
         "meshes": [
             { "path": m1.0, "vertices": m1.1.n_vertices() },
@@ -119,7 +124,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         ],
         "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
-        "coupling_converged": m.coupled.as_ref().map(|c| c.converged),
+        "coupling_converged": m.coupled.as_ref().map(|c| c.info.converged),
         "icp_iterations": m.icp_iterations,
         "recouple_rounds": m.recouple_rounds,
         "evaluation": evaluation,

@@ -5,18 +5,18 @@ use cqhb_apps::pose::{PoseParams, transfer_pose};
 use cqhb_mesh::{TriMesh, WriteOptions, write_path};
 
 use crate::args::{BasisArg, PoseArgs};
-use crate::couple::coupled_pair;
+use crate::cmd_couple::coupled_pair;
 use crate::input_error;
 
 pub fn run(args: PoseArgs) -> Result<()> {
     let p = coupled_pair(
         [&args.source, &args.target],
         &args.corr,
-        args.one_based,
+        args.corr_one_based,
         args.sample,
         &args.options,
     )?;
-    let k = p.options.couple.k;
+    let k = p.options.params.k();
     if args.first + args.count > k {
         return Err(input_error!(
             "--first {} --count {} needs k ≥ {}, got --k {k}",

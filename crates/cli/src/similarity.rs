@@ -4,7 +4,7 @@ use std::io::{IsTerminal, Write};
 
 use anyhow::Result;
 use cqhb_apps::SpectralBasis;
-use cqhb_apps::sample::farthest_points;
+use cqhb_apps::pipeline::sample_rows;
 use cqhb_apps::similarity::{
     SimilarityParams, dissimilarity_matrix_with_progress, nearest_neighbor_accuracy,
 };
@@ -13,7 +13,7 @@ use cqhb_mesh::corr::read_index_list;
 use serde_json::json;
 
 use crate::args::SimilarityArgs;
-use crate::couple::{compute_bases, validate_options};
+use crate::cmd_couple::{compute_bases, index_base, validate_options};
 use crate::input_error;
 
 /// The class of a shape: its file stem without trailing digits (`cat3` → `cat`).
@@ -34,7 +34,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
             args.landmarks.len()
         ));
     }
-    let base = crate::couple::index_base(args.one_based);
+    let base = index_base(args.landmarks_one_based);
     let mut meshes = Vec::new();
     let mut landmarks = Vec::new();
     for (m, l) in args.meshes.iter().zip(&args.landmarks) {
@@ -57,21 +57,11 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     }
     let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
     let opts = validate_options(&args.options, &refs)?;
-    let candidates: Vec<usize> = landmarks[0].iter().map(|&v| v as usize).collect();
-    let chosen = farthest_points(
-        meshes[0].1.positions(),
-        &candidates,
-        candidates[0],
-        args.points,
-    );
-    let rows: Vec<usize> = chosen
-        .iter()
-        .filter_map(|v| candidates.iter().position(|c| c == v))
-        .collect();
-    let bases = compute_bases(&refs, &opts.basis, opts.quiet)?;
+    let rows = sample_rows(&landmarks[0], &meshes[0].1, args.points);
+    let bases = compute_bases(&refs, &opts.params.basis, opts.quiet)?;
     let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
     let params = SimilarityParams {
-        couple: opts.couple,
+        couple: opts.params.coupling.couple,
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let show = !opts.quiet && std::io::stderr().is_terminal();
@@ -106,8 +96,8 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
         "meshes": meshes.iter().map(|(n, _)| n).collect::<Vec<_>>(),
         "classes": classes,
         "points": rows.len(),
-        "k": opts.couple.k,
-        "k_prime": opts.basis.eigs.k,
+        "k": opts.params.k(),
+        "k_prime": opts.params.k_prime(),
         "dissimilarity": (0..n).map(|i| (0..n).map(|j| d[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "nearest_neighbor_accuracy": accuracy,
         "unconverged_pairs": info.unconverged,

@@ -1,11 +1,12 @@
-//! Helpers shared by the figures: reading the shared meshes, eigenbases,
-//! coupling, rendering panels.
+//! Helpers shared by the figures: reading the shared meshes and their
+//! eigenbases, coupling (all through [`cqhb_apps::pipeline`]), rendering panels.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use cqhb_apps::sample::farthest_points;
-use cqhb_apps::{BasisParams, Correspondence, CoupledBases, SpectralBasis, couple_bases};
+use cqhb_apps::pipeline::{
+    self, BasisParams, Correspondence, CoupledBases, SpectralBasis, couple_bases,
+};
 use cqhb_joint::CoupleParams;
 use cqhb_mesh::TriMesh;
 use cqhb_render::layout::Panel;
@@ -19,15 +20,44 @@ pub struct Shape {
     pub basis: SpectralBasis,
 }
 
+/// Reads `rel` (relative to the data folder) and computes its eigenbasis.
 pub fn shape(data: &Path, rel: &str, k_prime: usize) -> Result<Shape> {
-    let mesh = cqhb_mesh::read_path(data.join(rel), None).with_context(|| rel.to_string())?;
-    let basis = SpectralBasis::compute(&mesh, &BasisParams::new(k_prime), 0)
-        .with_context(|| format!("{rel}: eigenbasis"))?;
-    let name = Path::new(rel)
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    Ok(Shape { name, mesh, basis })
+    let mut v = shapes(data, &[rel], k_prime)?;
+    Ok(v.remove(0))
+}
+
+/// Reads the meshes `rels` and computes their eigenbases, one per core
+/// ([`pipeline::compute_bases`]; each solve sequential, so the bases are
+/// the same as one by one).
+pub fn shapes(data: &Path, rels: &[&str], k_prime: usize) -> Result<Vec<Shape>> {
+    let mut meshes = Vec::with_capacity(rels.len());
+    for rel in rels {
+        meshes.push(cqhb_mesh::read_path(data.join(rel), None).with_context(|| rel.to_string())?);
+    }
+    let refs: Vec<&TriMesh> = meshes.iter().collect();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let bases = pipeline::compute_bases(&refs, &BasisParams::new(k_prime), threads, &|_, _| {})
+        .map_err(|e| {
+            let rel = match &e {
+                cqhb_apps::AppsError::Eigen { shape, .. }
+                | cqhb_apps::AppsError::Laplacian { shape, .. } => rels[*shape],
+                _ => "",
+            };
+            anyhow::Error::new(e).context(format!("{rel}: eigenbasis"))
+        })?;
+    Ok(rels
+        .iter()
+        .zip(meshes)
+        .zip(bases)
+        .map(|((rel, mesh), basis)| Shape {
+            name: Path::new(rel)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            mesh,
+            basis,
+        })
+        .collect())
 }
 
 /// TOSCA shapes of `folder` (`tosca-iso` or `tosca-noniso`) with their
@@ -38,40 +68,22 @@ pub fn tosca(
     names: &[&str],
     k_prime: usize,
 ) -> Result<(Vec<Shape>, Vec<Vec<u32>>)> {
-    let mut shapes = Vec::new();
+    let rels: Vec<String> = names.iter().map(|n| format!("{folder}/{n}.off")).collect();
+    let rel_refs: Vec<&str> = rels.iter().map(String::as_str).collect();
+    let shapes = shapes(data, &rel_refs, k_prime)?;
     let mut lists = Vec::new();
-    for name in names {
-        let s = shape(data, &format!("{folder}/{name}.off"), k_prime)?;
+    for (name, s) in names.iter().zip(&shapes) {
         lists.push(cqhb_mesh::corr::read_index_list(
             data.join(format!("{folder}/corres/{name}.vts")),
             cqhb_mesh::corr::IndexBase::One,
             Some(s.mesh.n_vertices()),
         )?);
-        shapes.push(s);
     }
     Ok((shapes, lists))
 }
 
-/// `count` rows of line-aligned ground-truth lists, spread by farthest-point
-/// sampling of `list`'s vertices on `mesh`.
-pub fn spread_rows(list: &[u32], mesh: &TriMesh, count: usize) -> Vec<usize> {
-    let cand: Vec<usize> = list.iter().map(|&v| v as usize).collect();
-    farthest_points(mesh.positions(), &cand, cand[0], count)
-        .into_iter()
-        .filter_map(|v| cand.iter().position(|c| *c == v))
-        .collect()
-}
-
-/// `count` of `pairs` spread by farthest-point sampling on the first shape.
-pub fn spread(pairs: &[[u32; 2]], first: &TriMesh, count: usize) -> Vec<[u32; 2]> {
-    let cand: Vec<usize> = pairs.iter().map(|p| p[0] as usize).collect();
-    farthest_points(first.positions(), &cand, cand[0], count)
-        .into_iter()
-        .filter_map(|v| pairs.iter().find(|p| p[0] as usize == v).copied())
-        .collect()
-}
-
-/// Couples shapes along `edges` (`(i, j, pairs)`), k coupled functions.
+/// Couples shapes along `edges` (`(i, j, pairs)`), k coupled functions
+/// ([`couple_bases`], the paper's problem with the default parameters).
 pub fn couple(
     shapes: &[&Shape],
     edges: Vec<(usize, usize, Vec<[u32; 2]>)>,

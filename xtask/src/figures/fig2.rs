@@ -11,9 +11,10 @@ use cqhb_mesh::corr::{IndexBase, read_dense_map, read_pairs};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{couple, matrix_panel, shape, spread};
+use super::common::{couple, matrix_panel, shape};
 use super::params::{K, K_PRIME, NEAR_ISOMETRIC_POINTS};
 use super::{Figure, Options};
+use cqhb_apps::pipeline::subsample;
 
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let size = if o.quick { (200, 180) } else { (340, 300) };
@@ -26,7 +27,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     );
     let n = h0.mesh.n_vertices() as u32;
     let identity: Vec<[u32; 2]> = (0..n).map(|v| [v, v]).collect();
-    let pts = spread(&identity, &h0.mesh, NEAR_ISOMETRIC_POINTS);
+    let pts = subsample(&identity, &h0.mesh, NEAR_ISOMETRIC_POINTS);
     let gt: Vec<usize> = (0..n as usize).collect();
     // non-isometric: cat ← lion (lion2cat: line i = cat vertex of lion vertex i)
     let (cat, lion) = (

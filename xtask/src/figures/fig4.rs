@@ -11,11 +11,12 @@ use cqhb_mesh::corr::{IndexBase, read_pairs};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{Shape, couple, matrix_panel, shape, spread, spread_rows, tosca};
+use super::common::{Shape, couple, matrix_panel, shape, tosca};
 use super::params::{
     HUMANOID_K, HUMANOID_POINTS, K, K_PRIME, NEAR_ISOMETRIC_POINTS, NON_ISOMETRIC_POINTS, paper,
 };
 use super::{Figure, Options};
+use cqhb_apps::pipeline::{sample_rows, subsample};
 
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let size = if o.quick { (240, 220) } else { (300, 280) };
@@ -50,7 +51,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let identity: Vec<[u32; 2]> = (0..n).map(|v| [v, v]).collect();
     let c = couple(
         &[&h0, &h1],
-        vec![(0, 1, spread(&identity, &h0.mesh, NEAR_ISOMETRIC_POINTS))],
+        vec![(0, 1, subsample(&identity, &h0.mesh, NEAR_ISOMETRIC_POINTS))],
         K,
     )?;
     push("near_isometric", &[&h0, &h1], &c, &mut panels)?;
@@ -61,13 +62,13 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     )?;
     let c = couple(
         &[&h0, &camel],
-        vec![(0, 1, spread(&markers, &h0.mesh, NON_ISOMETRIC_POINTS))],
+        vec![(0, 1, subsample(&markers, &h0.mesh, NON_ISOMETRIC_POINTS))],
         K,
     )?;
     push("non_isometric", &[&h0, &camel], &c, &mut panels)?;
     let names = ["david0", "david1", "michael0", "victoria0"];
     let (humans, lists) = tosca(data, "tosca-iso", &names, K_PRIME)?;
-    let row_index = spread_rows(&lists[0], &humans[0].mesh, HUMANOID_POINTS);
+    let row_index = sample_rows(&lists[0], &humans[0].mesh, HUMANOID_POINTS);
     let edges = (1..humans.len())
         .map(|j| {
             (

@@ -15,9 +15,10 @@ use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::{Shape, column, couple, mesh_panel, spread, tosca};
+use super::common::{Shape, column, couple, mesh_panel, tosca};
 use super::params::{FIG5_ERRORS, FIG5_POINTS, K, K_PRIME, paper_fig5};
 use super::{Figure, Options};
+use cqhb_apps::pipeline::subsample;
 
 /// The two humans and the ten true correspondences.
 fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>)> {
@@ -26,7 +27,7 @@ fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>)> {
     let [a, b]: [Shape; 2] = shapes
         .try_into()
         .map_err(|_| anyhow::anyhow!("two shapes expected"))?;
-    let pts = spread(&truth, &a.mesh, FIG5_POINTS);
+    let pts = subsample(&truth, &a.mesh, FIG5_POINTS);
     Ok((a, b, pts))
 }
 

@@ -17,9 +17,10 @@ use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::{spread, tosca};
+use super::common::tosca;
 use super::params::{FIG7_K_FINAL, FIG7_POINTS, K};
 use super::{Figure, Options};
+use cqhb_apps::pipeline::subsample;
 
 /// (label, method, refine, descriptor commutativity)
 const METHODS: [(&str, MatchMethod, Refine, f64); 5] = [
@@ -74,7 +75,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         let (shapes, lists) = tosca(data, dir, &[man, gorilla], FIG7_K_FINAL)?;
         let truth = pairs_from_lists(&lists[0], &lists[1])?;
         let (m, g) = (&shapes[0], &shapes[1]);
-        let given = spread(&truth, &m.mesh, FIG7_POINTS);
+        let given = subsample(&truth, &m.mesh, FIG7_POINTS);
         let geo = HeatGeodesics::new(&m.mesh, &m.basis.laplacian, &HeatParams::default())?;
         let area = m.basis.laplacian.mass.total();
         for (i, (_, method, refine, dcomm)) in METHODS.iter().enumerate() {

@@ -10,9 +10,10 @@ use cqhb_apps::similarity::{SimilarityParams, dissimilarity_matrix, nearest_neig
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{matrix_panel, spread_rows, tosca};
+use super::common::{matrix_panel, tosca};
 use super::params::{K, K_PRIME, SIMILARITY_POINTS};
 use super::{Figure, Options};
+use cqhb_apps::pipeline::sample_rows;
 
 /// The quick subset: two shapes of four classes.
 const QUICK: [&str; 8] = [
@@ -42,7 +43,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     };
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let (shapes, lists) = tosca(data, "tosca-iso", &refs, K_PRIME)?;
-    let rows = spread_rows(&lists[0], &shapes[0].mesh, SIMILARITY_POINTS);
+    let rows = sample_rows(&lists[0], &shapes[0].mesh, SIMILARITY_POINTS);
     let bases: Vec<&SpectralBasis> = shapes.iter().map(|s| &s.basis).collect();
     let params = SimilarityParams {
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),

@@ -3,8 +3,8 @@
 use cqhb_laplacian::Mass;
 use faer::{Mat, MatRef};
 
-use crate::basis::mass_times;
 use crate::error::AppsError;
+use crate::pipeline::basis::mass_times;
 
 /// `fmap_12` $= C_{12} = \Phi_2^\top D_2\,\Pi_{21}\,\Phi_1$ ($k_2\times k_1$):
 /// the coefficients in the basis $\Phi_2$ ($D_2$-orthonormal, $n_2\times k_2$)
