@@ -454,6 +454,7 @@ fn eval_reads_matchs_p2p_as_0_based_beside_a_1_based_truth() {
         let text = std::fs::read_to_string(demo.join(from)).unwrap();
         let shifted: String = text
             .lines()
+            .filter(|l| !l.starts_with('#'))
             .map(|l| {
                 let v: Vec<String> = l
                     .split_whitespace()
