@@ -217,8 +217,14 @@ pub fn couple_report(
 }
 
 /// Splits `I:J:REST` into the two mesh indices and `REST`; a bare `REST`
-/// with two meshes is `0:1:REST`. `flag` names the option in errors.
-fn parse_indexed_spec(flag: &str, spec: &str, n_meshes: usize) -> Result<(usize, usize, String)> {
+/// with two meshes is `0:1:REST`. `flag` names the option in errors,
+/// `form` its indexed form.
+fn parse_indexed_spec(
+    flag: &str,
+    form: &str,
+    spec: &str,
+    n_meshes: usize,
+) -> Result<(usize, usize, String)> {
     let mut parts = spec.splitn(3, ':');
     let (a, b, rest) = (parts.next(), parts.next(), parts.next());
     let indexed = match (a, b, rest) {
@@ -233,7 +239,7 @@ fn parse_indexed_spec(flag: &str, spec: &str, n_meshes: usize) -> Result<(usize,
         None if n_meshes == 2 => (0, 1, spec.to_string()),
         None => {
             return Err(input_error!(
-                "{flag} {spec:?}: with {n_meshes} meshes each {flag} must be I:J:…"
+                "{flag} {spec:?}: with {n_meshes} meshes each {flag} must be {form}"
             ));
         }
     };
@@ -254,7 +260,7 @@ fn read_correspondences(
     let base = index_base(args.corr_one_based);
     let mut out = Vec::new();
     for spec in &args.corr {
-        let (i, j, file) = parse_indexed_spec("--corr", spec, meshes.len())?;
+        let (i, j, file) = parse_indexed_spec("--corr", "I:J:FILE", spec, meshes.len())?;
         let pairs = read_pairs_spec(&file, base, [&meshes[i], &meshes[j]])?;
         if pairs.is_empty() {
             return Err(input_error!("--corr {spec:?}: no correspondences"));
@@ -316,7 +322,8 @@ fn read_function_links(
 ) -> Result<Vec<(Link, Value)>> {
     let mut out = Vec::new();
     for spec in &args.functions {
-        let (i, j, files) = parse_indexed_spec("--functions", spec, meshes.len())?;
+        let (i, j, files) =
+            parse_indexed_spec("--functions", "I:J:A.npy,B.npy", spec, meshes.len())?;
         let Some((a, b)) = files.split_once(',') else {
             return Err(input_error!(
                 "--functions {spec:?}: expected A.npy,B.npy (the functions on mesh {i} and on mesh {j})"
