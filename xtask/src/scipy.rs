@@ -5,9 +5,8 @@
 //!
 //! The matrices go through Matrix Market files written by
 //! `cqhb_io::laplacian_dir::write`; the shift is cqhb's automatic one, and
-//! the tolerance 10⁻¹² (scipy's time hardly depends on it: 0.83–1.02 s
-//! for tolerances 10⁻⁶–10⁻¹² on the 10,242-vertex icosphere, k = 50, all
-//! with backward errors ≤ 2·10⁻¹⁵).
+//! the tolerance 10⁻¹² (scipy's time hardly depends on it, and its backward
+//! errors are at rounding level for every tolerance; `docs/PERFORMANCE.md`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

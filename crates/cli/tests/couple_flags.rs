@@ -350,18 +350,9 @@ fn bad_coupling_options_exit_2_naming_the_file_or_flag() {
     let short = write("short.txt", b"1\n0.5\n");
     let negative = write("negative.txt", b"1\n1\n1\n-1\n1\n1\n");
     let ok = write("ok.txt", b"1\n1\n1\n1\n1\n1\n");
-    let rows10 = write(
-        "rows10.npy",
-        &cqhb_io::npy::encode(&[10, 2], &[0.0; 20]),
-    );
-    let good2 = write(
-        "good2.npy",
-        &cqhb_io::npy::encode(&[162, 2], &[1.0; 324]),
-    );
-    let good3 = write(
-        "good3.npy",
-        &cqhb_io::npy::encode(&[162, 3], &[1.0; 486]),
-    );
+    let rows10 = write("rows10.npy", &cqhb_io::npy::encode(&[10, 2], &[0.0; 20]));
+    let good2 = write("good2.npy", &cqhb_io::npy::encode(&[162, 2], &[1.0; 324]));
+    let good3 = write("good3.npy", &cqhb_io::npy::encode(&[162, 3], &[1.0; 486]));
     let text = write("text.npy", b"not an npy file");
     let out = d.join("out");
     let o = s(&out);

@@ -7,8 +7,7 @@ use faer::{Mat, MatRef};
 /// Rows of `queries` per tile of the distance computation.
 const QUERY_TILE: usize = 256;
 /// Rows of `points` per tile: a 256 × 512 tile of cross terms is 1 MB and
-/// stays in cache (a full 5,000-column block is memory-bound: measured
-/// 2× slower at n = 5,000, d = 20).
+/// stays in cache, where a block over all points is memory-bound.
 const POINT_TILE: usize = 512;
 
 /// For each row of `queries` ($m\times d$) the index of the nearest row of

@@ -71,9 +71,9 @@ pub struct ZoomOutParams {
     /// Melzi et al. suggest for speed: the intermediate maps are least-squares
     /// fits $\Phi_2(S)^{+}\,\Phi_1(\text{p2p}(S))$ (rows at the samples $S$), the final
     /// point map is computed for every vertex. `None`: all vertices (the
-    /// exact method, $D_2$-weighted). Default `Some(1500)`: at 5,000
-    /// vertices and $k$ 20 → 60 it cut the refinement from 2.4 s to about
-    /// 0.2 s, with the same error within ±0.005 on TOSCA human ↔ gorilla.
+    /// exact method, $D_2$-weighted). Default `Some(1500)`: on 5,000-vertex
+    /// TOSCA pairs it makes the refinement about ten times faster at the
+    /// same geodesic error (`docs/PERFORMANCE.md`).
     pub samples: Option<usize>,
 }
 
