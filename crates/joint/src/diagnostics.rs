@@ -13,6 +13,7 @@
 
 use faer::{Mat, MatRef};
 
+use crate::coupled::{Coupling, ShapeSpectrum};
 use crate::kernels::linalg::{diag_mul, mul, norm2, tmul};
 
 /// $M = A^\top\operatorname{diag}(\lambda)A$ ($k\times k$), which equals
@@ -101,6 +102,40 @@ pub fn relative_coupling_residual(
     // (PΦ̄A − QΨ̄B)V = PΦ̄AV − QΨ̄BV: the residual from the products at hand.
     crate::kernels::linalg::axpy(&mut fa, -1.0, fb.as_ref());
     norm2(fa.as_ref()).sqrt() / scale
+}
+
+/// [`off_diagonal_ratio`] of every shape at the point `x` (one $A_s$ per shape).
+///
+/// # Panics
+///
+/// If `x` and `shapes` disagree in number or sizes.
+pub fn off_diagonal_ratios(shapes: &[ShapeSpectrum], x: &[Mat<f64>]) -> Vec<f64> {
+    shapes
+        .iter()
+        .zip(x)
+        .map(|(s, a)| off_diagonal_ratio(&s.evals, a.as_ref()))
+        .collect()
+}
+
+/// [`coupling_residual`] of every coupling at the point `x` (one $A_s$ per
+/// shape), with each coupling's own weights.
+///
+/// # Panics
+///
+/// If a coupling names a shape outside `x` or the sizes disagree.
+pub fn coupling_residuals(couplings: &[Coupling], x: &[Mat<f64>]) -> Vec<f64> {
+    couplings
+        .iter()
+        .map(|c| {
+            coupling_residual(
+                c.rows_source.as_ref(),
+                x[c.source].as_ref(),
+                c.rows_target.as_ref(),
+                x[c.target].as_ref(),
+                c.weights.as_deref(),
+            )
+        })
+        .collect()
 }
 
 /// The coupled basis $\hat\Phi = \bar\Phi A$: `evecs` ($n\times k'$) times

@@ -18,7 +18,9 @@
 
 use faer::{Mat, MatRef};
 
+use crate::coupled::{Coupling, ShapeSpectrum};
 use crate::error::JointError;
+use crate::init::{sides, spanning_tree};
 use crate::kernels::linalg::{mul, tmul};
 
 /// The closed-form $\mu\to\infty$ solution of [`procrustes`].
@@ -88,4 +90,46 @@ pub fn procrustes_fixed(
         context: "procrustes_fixed",
     })?;
     Ok(mul(svd.U(), svd.V().transpose()))
+}
+
+/// The $\mu\to\infty$ limit for $N$ shapes over a coupling graph: along the
+/// breadth-first spanning tree of [`spanning_tree`], the root and its first
+/// child are solved jointly by [`procrustes`], every other shape by
+/// [`procrustes_fixed`] given its parent. Shapes without a coupling keep
+/// $A_s = I_{k'_s\times k}$. For two shapes this is [`procrustes`]. It is
+/// also the [`Init::Procrustes`](crate::Init::Procrustes) start.
+///
+/// # Errors
+///
+/// As [`procrustes`] and [`procrustes_fixed`] (shape mismatches, $k$ above
+/// a $k'_s$, SVD failure).
+pub fn procrustes_tree(
+    shapes: &[ShapeSpectrum],
+    couplings: &[Coupling],
+    k: usize,
+) -> Result<Vec<Mat<f64>>, JointError> {
+    let mut x: Vec<Mat<f64>> = shapes
+        .iter()
+        .map(|s| Mat::identity(s.k_prime(), k))
+        .collect();
+    let tree = spanning_tree(shapes.len(), couplings);
+    // Roots whose first child is Procrustes-solved jointly with them.
+    let mut root_done = vec![false; shapes.len()];
+    for node in &tree {
+        let Some((parent, e)) = node.parent else {
+            continue;
+        };
+        let (rows_parent, rows_child) = sides(&couplings[e], parent);
+        let is_root = tree.iter().any(|n| n.shape == parent && n.parent.is_none());
+        if is_root && !root_done[parent] {
+            let p = procrustes(rows_parent, rows_child, k)?;
+            x[parent] = p.a;
+            x[node.shape] = p.b;
+            root_done[parent] = true;
+        } else {
+            let fixed = mul(rows_parent, x[parent].as_ref());
+            x[node.shape] = procrustes_fixed(fixed.as_ref(), rows_child)?;
+        }
+    }
+    Ok(x)
 }

@@ -4,6 +4,7 @@
 
 use std::time::Instant;
 
+use cqhb_joint::diagnostics::{coupling_residuals, off_diagonal_ratios};
 use cqhb_joint::{CoupleInfo, CoupleParams, Coupling, JointError, ShapeSpectrum};
 use faer::Mat;
 
@@ -194,7 +195,7 @@ pub fn couple(
             (a, info_of_run(params.method, joint, converged))
         }
         Method::Procrustes => {
-            let a = procrustes_along_tree(&shapes, &couplings, k)?;
+            let a = cqhb_joint::procrustes::procrustes_tree(&shapes, &couplings, k)?;
             let info = closed_form_info(params.method, &shapes, &couplings, &a, Vec::new());
             (a, info)
         }
@@ -275,48 +276,6 @@ fn joint_mass(mass: &cqhb_laplacian::Mass) -> cqhb_joint::Mass<'_> {
     }
 }
 
-/// The $\mu\to\infty$ limit (eqs. 12–13): for two shapes the Procrustes
-/// solution $A = S_{:,:k}$, $B = R_{:,:k}$ of the SVD
-/// $\bar\Phi^\top P^\top Q\bar\Psi = S\Sigma R^\top$; for more, along the
-/// breadth-first spanning tree of the coupling graph (the root and its
-/// first child jointly, every other shape the best rotation given its
-/// parent), as [`cqhb_joint::Init::Procrustes`]. Shapes without a coupling
-/// keep $A = I_{k'\times k}$.
-fn procrustes_along_tree(
-    shapes: &[ShapeSpectrum],
-    couplings: &[Coupling],
-    k: usize,
-) -> Result<Vec<Mat<f64>>, AppsError> {
-    let mut x: Vec<Mat<f64>> = shapes
-        .iter()
-        .map(|s| Mat::identity(s.k_prime(), k))
-        .collect();
-    let tree = cqhb_joint::init::spanning_tree(shapes.len(), couplings);
-    let mut root_done = vec![false; shapes.len()];
-    for node in &tree {
-        let Some((parent, e)) = node.parent else {
-            continue;
-        };
-        let c = &couplings[e];
-        let (rows_parent, rows_child) = if c.source == parent {
-            (c.rows_source.as_ref(), c.rows_target.as_ref())
-        } else {
-            (c.rows_target.as_ref(), c.rows_source.as_ref())
-        };
-        let is_root = tree.iter().any(|n| n.shape == parent && n.parent.is_none());
-        if is_root && !root_done[parent] {
-            let p = cqhb_joint::procrustes::procrustes(rows_parent, rows_child, k)?;
-            x[parent] = p.a;
-            x[node.shape] = p.b;
-            root_done[parent] = true;
-        } else {
-            let fixed = rows_parent * x[parent].as_ref();
-            x[node.shape] = cqhb_joint::procrustes::procrustes_fixed(fixed.as_ref(), rows_child)?;
-        }
-    }
-    Ok(x)
-}
-
 /// [`Info`] of an optimization run.
 fn info_of_run(method: Method, joint: CoupleInfo, converged: bool) -> Info {
     Info {
@@ -345,33 +304,12 @@ fn closed_form_info(
         .iter()
         .map(|s| Mat::identity(s.k_prime(), k))
         .collect();
-    let ratios = |x: &[Mat<f64>]| -> Vec<f64> {
-        shapes
-            .iter()
-            .zip(x)
-            .map(|(s, a)| cqhb_joint::diagnostics::off_diagonal_ratio(&s.evals, a.as_ref()))
-            .collect()
-    };
-    let residuals = |x: &[Mat<f64>]| -> Vec<f64> {
-        couplings
-            .iter()
-            .map(|c| {
-                cqhb_joint::diagnostics::coupling_residual(
-                    c.rows_source.as_ref(),
-                    x[c.source].as_ref(),
-                    c.rows_target.as_ref(),
-                    x[c.target].as_ref(),
-                    c.weights.as_deref(),
-                )
-            })
-            .collect()
-    };
     Info {
         method,
-        initial_off_diagonal_ratio: ratios(&start),
-        off_diagonal_ratio: ratios(a),
-        initial_coupling_residual: residuals(&start),
-        coupling_residual: residuals(a),
+        initial_off_diagonal_ratio: off_diagonal_ratios(shapes, &start),
+        off_diagonal_ratio: off_diagonal_ratios(shapes, a),
+        initial_coupling_residual: coupling_residuals(couplings, &start),
+        coupling_residual: coupling_residuals(couplings, a),
         optimizer,
         converged: true,
         timings: Timings::default(),

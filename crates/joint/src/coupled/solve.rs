@@ -10,7 +10,7 @@ use super::penalty::Penalty;
 use super::problem::CoupledProblem;
 use super::scaling::{CouplingScaling, EigenvalueScaling};
 use crate::error::JointError;
-use crate::init::{sides, sign_init, spanning_tree};
+use crate::init::sign_init;
 use crate::optimize::{self, OptimizeError};
 
 /// The starting point of [`couple`].
@@ -208,33 +208,7 @@ fn initial_point(
             }
             sign_init(shapes, couplings, k, cluster_tolerance)
         }
-        Init::Procrustes => {
-            let mut x: Vec<Mat<f64>> = shapes
-                .iter()
-                .map(|s| Mat::identity(s.k_prime(), k))
-                .collect();
-            let tree = spanning_tree(shapes.len(), couplings);
-            // Roots whose first child is Procrustes-solved jointly with them.
-            let mut root_done = vec![false; shapes.len()];
-            for node in &tree {
-                let Some((parent, e)) = node.parent else {
-                    continue;
-                };
-                let (rows_parent, rows_child) = sides(&couplings[e], parent);
-                let is_root = tree.iter().any(|n| n.shape == parent && n.parent.is_none());
-                if is_root && !root_done[parent] {
-                    let p = crate::procrustes::procrustes(rows_parent, rows_child, k)?;
-                    x[parent] = p.a;
-                    x[node.shape] = p.b;
-                    root_done[parent] = true;
-                } else {
-                    let fixed = crate::kernels::linalg::mul(rows_parent, x[parent].as_ref());
-                    x[node.shape] =
-                        crate::procrustes::procrustes_fixed(fixed.as_ref(), rows_child)?;
-                }
-            }
-            x
-        }
+        Init::Procrustes => crate::procrustes::procrustes_tree(shapes, couplings, k)?,
     })
 }
 
@@ -243,24 +217,10 @@ fn diagnostics(
     couplings: &[Coupling],
     x: &[Mat<f64>],
 ) -> (Vec<f64>, Vec<f64>) {
-    let ratios = shapes
-        .iter()
-        .zip(x)
-        .map(|(s, a)| crate::diagnostics::off_diagonal_ratio(&s.evals, a.as_ref()))
-        .collect();
-    let residuals = couplings
-        .iter()
-        .map(|c| {
-            crate::diagnostics::coupling_residual(
-                c.rows_source.as_ref(),
-                x[c.source].as_ref(),
-                c.rows_target.as_ref(),
-                x[c.target].as_ref(),
-                c.weights.as_deref(),
-            )
-        })
-        .collect();
-    (ratios, residuals)
+    (
+        crate::diagnostics::off_diagonal_ratios(shapes, x),
+        crate::diagnostics::coupling_residuals(couplings, x),
+    )
 }
 
 fn run(
