@@ -111,6 +111,14 @@ pub fn named<'a>(meshes: &'a [(String, &'a TriMesh)]) -> Vec<NamedMesh<'a>> {
 /// A pipeline error, with the mesh's file named when the error is about
 /// one mesh's Laplacian or eigensolve.
 pub fn pipeline_error(e: AppsError, names: &[String]) -> anyhow::Error {
+    if let AppsError::Joint(cqhb_joint::JointError::Optimize(
+        cqhb_joint::optimize::OptimizeError::NonFiniteStart { .. },
+    )) = &e
+    {
+        return anyhow::Error::new(e).context(
+            "the coupled objective overflows at the start: lower --mu (its μ → ∞ limit is --procrustes)",
+        );
+    }
     let shape = match &e {
         AppsError::Laplacian { shape, .. } | AppsError::Eigen { shape, .. } => Some(*shape),
         _ => None,
@@ -465,6 +473,7 @@ fn optimizer_json(c: &CoupledBases) -> Value {
     let run = |o: &cqhb_joint::optimize::Info| {
         json!({
             "iterations": o.iterations,
+            "rejected_steps": o.rejected_steps,
             "evaluations": o.evaluations,
             "stop_reason": format!("{:?}", o.stop_reason),
             "final_objective": o.final_objective,
@@ -555,13 +564,29 @@ pub fn couplings_json(links: &[Link], files: &[Value], c: &CoupledBases) -> Valu
     )
 }
 
+/// What an unconverged run did within its budget of `budget` iterations:
+/// accepted and rejected steps (a trust region may reject every trial step
+/// of a short budget), the final gradient norm and the tolerance.
+fn unconverged_run(c: &CoupledBases, budget: usize) -> String {
+    let (accepted, rejected, gradient, tolerance) =
+        c.info.optimizer.first().map_or((0, 0, 0.0, 0.0), |o| {
+            (
+                o.iterations,
+                o.rejected_steps,
+                o.final_gradient_norm,
+                o.gradient_tolerance,
+            )
+        });
+    format!(
+        "the joint diagonalization did not converge within --max-iterations {budget} ({accepted} accepted and {rejected} rejected steps; gradient norm {gradient:.3e}, tolerance {tolerance:.3e})"
+    )
+}
+
 /// The error returned after writing the best point of a run that did not converge.
-pub fn not_converged(dir: &Path, c: &CoupledBases) -> anyhow::Error {
-    let (iterations, gradient, tolerance) = c.info.optimizer.first().map_or((0, 0.0, 0.0), |o| {
-        (o.iterations, o.final_gradient_norm, o.gradient_tolerance)
-    });
+pub fn not_converged(dir: &Path, c: &CoupledBases, budget: usize) -> anyhow::Error {
     anyhow::anyhow!(
-        "the joint diagonalization did not converge in {iterations} iterations (gradient norm {gradient:.3e}, tolerance {tolerance:.3e}); the best point found is in {} with \"converged\": false",
+        "{}; the best point found is in {} with \"converged\": false",
+        unconverged_run(c, budget),
         dir.display()
     )
 }
@@ -622,7 +647,8 @@ pub fn run(args: CoupleArgs) -> Result<()> {
     write_outputs(&args.out, &out, report)?;
     print_summary(&names, &out);
     if !out.coupled.info.converged {
-        return Err(not_converged(&args.out, &out.coupled));
+        let budget = opts.params.coupling.couple.optimizer.max_iterations;
+        return Err(not_converged(&args.out, &out.coupled, budget));
     }
     Ok(())
 }
@@ -698,16 +724,10 @@ pub fn coupled_pair(
     });
     let out = run_pipeline(&refs, &[link], &opts)?;
     if !out.coupled.info.converged {
-        let (iterations, gradient, tolerance) = out
-            .coupled
-            .info
-            .optimizer
-            .first()
-            .map_or((0, 0.0, 0.0), |o| {
-                (o.iterations, o.final_gradient_norm, o.gradient_tolerance)
-            });
+        let budget = opts.params.coupling.couple.optimizer.max_iterations;
         return Err(anyhow::anyhow!(
-            "the joint diagonalization did not converge in {iterations} iterations (gradient norm {gradient:.3e}, tolerance {tolerance:.3e}); raise --max-iterations"
+            "{}; raise --max-iterations",
+            unconverged_run(&out.coupled, budget)
         ));
     }
     Ok(CoupledPair {

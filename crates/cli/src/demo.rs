@@ -155,7 +155,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
     );
     println!("  outputs in {}", dir.display());
     if !coupled.info.converged {
-        return Err(not_converged(dir, coupled));
+        let budget = opts.params.coupling.couple.optimizer.max_iterations;
+        return Err(not_converged(dir, coupled, budget));
     }
     Ok(())
 }

@@ -78,13 +78,16 @@ fn is_input_eigen_error(e: &cqhb_lanczos::EigenError) -> bool {
 }
 
 /// Whether a joint-diagonalization error is the user's (inconsistent
-/// inputs) rather than a failure of the optimization.
+/// inputs, or parameters so large that the objective overflows at the
+/// start) rather than a failure of the optimization.
 fn is_input_joint_error(e: &cqhb_joint::JointError) -> bool {
     use cqhb_joint::JointError as J;
-    !matches!(
-        e,
-        J::NotConverged { .. } | J::SvdFailed { .. } | J::Optimize(_)
-    )
+    use cqhb_joint::optimize::OptimizeError as O;
+    match e {
+        J::Optimize(O::NonFiniteStart { .. }) => true,
+        J::NotConverged { .. } | J::SvdFailed { .. } | J::Optimize(_) => false,
+        _ => true,
+    }
 }
 
 /// Whether an error is the user's (exit 2) rather than ours (exit 1).

@@ -546,3 +546,75 @@ fn eval_reads_matchs_p2p_as_0_based_beside_a_1_based_truth() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15: `--mu 1e160` returned the uncoupled bases after 0 iterations
+/// with `"converged": true`; now the overflowing start is refused (exit 2),
+/// the message points to `--procrustes`, and nothing is written.
+#[test]
+fn overflowing_mu_is_refused() {
+    let d = tmp_dir("huge-mu");
+    let (pa, pb, corr) = two_shapes(&d);
+    for mu in ["1e155", "1e160"] {
+        let out = d.join(format!("out-{mu}"));
+        let r = cqhb(&[
+            "couple",
+            s(&pa),
+            s(&pb),
+            "--corr",
+            s(&corr),
+            "--mu",
+            mu,
+            "--out",
+            s(&out),
+            "--quiet",
+        ]);
+        assert_eq!(r.code, 2, "--mu {mu}: {}", r.stderr);
+        assert!(
+            r.stderr.contains("overflows") && r.stderr.contains("--procrustes"),
+            "{}",
+            r.stderr
+        );
+        assert!(!out.exists(), "--mu {mu}: nothing is written");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Issue #15: `--max-iterations 1` said "did not converge in 0 iterations"
+/// (the trust region's one trial step was rejected); the message now names
+/// the budget and counts accepted and rejected steps, and the best point is
+/// written with `"converged": false`.
+#[test]
+fn a_short_budget_names_the_budget_and_the_steps() {
+    let d = tmp_dir("budget");
+    let (pa, pb, corr) = two_shapes(&d);
+    let out = d.join("out");
+    let r = cqhb(&[
+        "couple",
+        s(&pa),
+        s(&pb),
+        "--corr",
+        s(&corr),
+        "--max-iterations",
+        "1",
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("within --max-iterations 1 (")
+            && r.stderr.contains("accepted and")
+            && r.stderr.contains("rejected steps"),
+        "{}",
+        r.stderr
+    );
+    let report = json(&out.join("couple.json"));
+    assert_eq!(report["converged"], false);
+    let o = &report["optimizer"];
+    assert_eq!(
+        o["iterations"].as_u64().unwrap() + o["rejected_steps"].as_u64().unwrap(),
+        1,
+        "{o}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

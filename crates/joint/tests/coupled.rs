@@ -627,3 +627,44 @@ fn invalid_input_is_reported_by_index() {
         Coupling::from_correspondences(0, 1, rows.as_ref(), &[4], rows.as_ref(), &[0]).is_err()
     );
 }
+
+/// A weight so large that the gradient's squared entries overflow (issue
+/// #15: `--mu 1e160` came back "converged" after 0 iterations with the
+/// uncoupled start): every method refuses the start instead.
+#[test]
+fn overflowing_mu_is_refused_not_converged() {
+    let (kp, k, l) = (12, 6, 30);
+    let mut rng = Rng::new(7);
+    let rows0 = gaussian(&mut rng, l, kp);
+    let rows1 = gaussian(&mut rng, l, kp);
+    let shapes = [
+        ShapeSpectrum::new(random_evals(&mut rng, kp)),
+        ShapeSpectrum::new(random_evals(&mut rng, kp)),
+    ];
+    let couplings = [Coupling::new(0, 1, rows0, rows1)];
+    for method in [
+        cqhb_joint::optimize::Method::TrustRegion,
+        cqhb_joint::optimize::Method::Lbfgs,
+        cqhb_joint::optimize::Method::GradientDescent,
+    ] {
+        for mu in [1e155, 1e160, 1e300] {
+            let mut params = CoupleParams::new(k);
+            params.mu = mu;
+            params.optimizer.method = method;
+            match couple(&shapes, &couplings, &params) {
+                Err(cqhb_joint::JointError::Optimize(
+                    cqhb_joint::optimize::OptimizeError::NonFiniteStart { value },
+                )) => assert!(
+                    value.is_finite() && value > 1e150,
+                    "{method:?} {mu}: {value}"
+                ),
+                other => panic!("{method:?}, mu = {mu}: expected NonFiniteStart, got {other:?}"),
+            }
+        }
+    }
+    // An ordinary large weight still converges.
+    let mut params = CoupleParams::new(k);
+    params.mu = 1e6;
+    params.optimizer.max_iterations = 20_000;
+    assert!(couple(&shapes, &couplings, &params).is_ok());
+}

@@ -23,8 +23,11 @@ pub enum OptimizeError {
         /// Its $\lVert A^\top A - I\rVert_F$.
         error: f64,
     },
-    /// The objective or its gradient is not finite at the starting point.
-    #[error("objective ({value}) or gradient not finite at the starting point")]
+    /// The objective, its gradient or the gradient's norm is not finite at
+    /// the starting point (e.g. weights so large that squares overflow).
+    #[error(
+        "objective ({value:e}), its gradient or the gradient's norm is not finite at the starting point"
+    )]
     NonFiniteStart {
         /// $f(x_0)$.
         value: f64,

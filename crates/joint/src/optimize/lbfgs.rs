@@ -128,6 +128,10 @@ pub fn minimize<C: Cost + ?Sized>(
     }
     flat::project(&layout, &cur.x, &mut cur.grad, &mut work.scratch);
     let mut gnorm = flat::dot(&cur.grad, &cur.grad).sqrt();
+    if !gnorm.is_finite() {
+        // Finite entries whose squares overflow: no test below could pass honestly.
+        return Err(OptimizeError::NonFiniteStart { value: cur.f });
+    }
     let tolerance = params
         .gradient_abs_tolerance
         .max(params.gradient_rel_tolerance * gnorm);

@@ -239,6 +239,10 @@ pub(super) fn minimize<C: Cost + ?Sized>(
     }
     flat::project(&layout, &x, &mut grad, &mut scratch);
     let mut gnorm = flat::dot(&grad, &grad).sqrt();
+    if !gnorm.is_finite() {
+        // Finite entries whose squares overflow: no test below could pass honestly.
+        return Err(OptimizeError::NonFiniteStart { value: f });
+    }
     let tolerance = params
         .gradient_abs_tolerance
         .max(params.gradient_rel_tolerance * gnorm);
