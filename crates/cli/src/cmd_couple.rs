@@ -332,7 +332,10 @@ fn read_function_links(
     for spec in &args.functions {
         let (i, j, files) =
             parse_indexed_spec("--functions", "I:J:A.npy,B.npy", spec, meshes.len())?;
-        let Some((a, b)) = files.split_once(',') else {
+        let Some((a, b)) = files
+            .split_once(',')
+            .filter(|(a, b)| !a.is_empty() && !b.is_empty() && !b.contains(','))
+        else {
             return Err(input_error!(
                 "--functions {spec:?}: expected A.npy,B.npy (the functions on mesh {i} and on mesh {j})"
             ));
@@ -416,6 +419,13 @@ pub fn read_pairs_spec(
         return Ok((0..ni as u32).map(|v| [v, v]).collect());
     }
     if let Some((a, b)) = spec.split_once(',') {
+        if a.is_empty() || b.is_empty() || b.contains(',') {
+            return Err(input_error!(
+                "correspondence {spec:?}: expected two line-aligned index files A,B (for {} and {})",
+                m[0].0,
+                m[1].0
+            ));
+        }
         let la = cqhb_mesh::corr::read_index_list(a, base, Some(ni))?;
         let lb = cqhb_mesh::corr::read_index_list(b, base, Some(nj))?;
         return cqhb_mesh::corr::pairs_from_lists(&la, &lb)

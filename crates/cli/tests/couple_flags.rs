@@ -618,3 +618,34 @@ fn a_short_budget_names_the_budget_and_the_steps() {
     );
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15: `--corr A.vts,` said "error: : No such file"; a list pair
+/// with an empty or third member now names the spec and both meshes.
+#[test]
+fn malformed_list_pairs_name_the_spec() {
+    let d = tmp_dir("listpair");
+    let (pa, pb, corr) = two_shapes(&d);
+    let c = corr.display().to_string();
+    for spec in [format!("{c},"), format!(",{c}"), format!("{c},{c},{c}")] {
+        let out = d.join("out");
+        let r = cqhb(&[
+            "couple",
+            s(&pa),
+            s(&pb),
+            "--corr",
+            &spec,
+            "--out",
+            s(&out),
+            "--quiet",
+        ]);
+        assert_eq!(r.code, 2, "{spec}: {}", r.stderr);
+        assert!(
+            r.stderr.contains(&format!("{spec:?}"))
+                && r.stderr.contains("expected two line-aligned index files"),
+            "{}",
+            r.stderr
+        );
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
