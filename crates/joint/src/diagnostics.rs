@@ -27,8 +27,9 @@ pub fn lambda_matrix(evals: &[f64], a: MatRef<'_, f64>) -> Mat<f64> {
 }
 
 /// $\lVert\operatorname{off}(M)\rVert_F / \lVert\operatorname{diag}(M)\rVert_F$
-/// for $M = A^\top\operatorname{diag}(\lambda)A$; $0$ for exact eigenvectors.
-/// Infinite or NaN when the diagonal vanishes.
+/// for $M = A^\top\operatorname{diag}(\lambda)A$; $0$ for exact eigenvectors
+/// and whenever $M$ has no off-diagonal mass (e.g. $k = 1$, even with a
+/// zero diagonal); infinite when only the diagonal vanishes.
 ///
 /// # Panics
 ///
@@ -38,7 +39,7 @@ pub fn off_diagonal_ratio(evals: &[f64], a: MatRef<'_, f64>) -> f64 {
 }
 
 /// $\lVert\operatorname{off}(M)\rVert_F / \lVert\operatorname{diag}(M)\rVert_F$
-/// of a square matrix.
+/// of a square matrix ($0$ when it is diagonal, see [`off_diagonal_ratio`]).
 pub fn matrix_off_diagonal_ratio(m: MatRef<'_, f64>) -> f64 {
     let mut off = 0.0;
     let mut diag = 0.0;
@@ -48,7 +49,7 @@ pub fn matrix_off_diagonal_ratio(m: MatRef<'_, f64>) -> f64 {
             if i == j { diag += x } else { off += x }
         }
     }
-    (off / diag).sqrt()
+    if off == 0.0 { 0.0 } else { (off / diag).sqrt() }
 }
 
 fn weighted(e: &mut Mat<f64>, weights: Option<&[f64]>) {

@@ -668,3 +668,19 @@ fn overflowing_mu_is_refused_not_converged() {
     params.optimizer.max_iterations = 20_000;
     assert!(couple(&shapes, &couplings, &params).is_ok());
 }
+
+/// Issue #15: a 1 × 1 (or any diagonal) $A^\top\Lambda A$ with a zero
+/// diagonal — one coupled function, the constant, on a single triangle —
+/// gave an off/diag ratio of NaN; it has no off-diagonal mass, so 0.
+#[test]
+fn diagonal_matrices_have_zero_ratio_even_with_zero_diagonal() {
+    use cqhb_joint::diagnostics::{matrix_off_diagonal_ratio, off_diagonal_ratio};
+    let a = Mat::from_fn(3, 1, |i, _| if i == 0 { 1.0 } else { 0.0 });
+    assert_eq!(off_diagonal_ratio(&[0.0, 1.0, 3.0], a.as_ref()), 0.0);
+    assert_eq!(
+        matrix_off_diagonal_ratio(Mat::<f64>::zeros(2, 2).as_ref()),
+        0.0
+    );
+    let m = Mat::from_fn(2, 2, |i, j| if i == j { 0.0 } else { 1.0 });
+    assert_eq!(matrix_off_diagonal_ratio(m.as_ref()), f64::INFINITY);
+}
