@@ -633,6 +633,20 @@ pub fn run(args: CoupleArgs) -> Result<()> {
     let mut specs = read_correspondences(&args, &meshes)?;
     specs.extend(read_function_links(&args, &meshes)?);
     let (links, files): (Vec<Link>, Vec<Value>) = specs.into_iter().unzip();
+    if let Some(lonely) = (0..meshes.len()).find(|&i| {
+        !links.iter().any(|l| {
+            let (a, b) = match l {
+                Link::Points(c) => (c.source, c.target),
+                Link::Functions(f) => (f.source, f.target),
+            };
+            a == i || b == i
+        })
+    }) {
+        return Err(input_error!(
+            "mesh {lonely} ({}) appears in no --corr or --functions pair: it would come back uncoupled",
+            meshes[lonely].0
+        ));
+    }
     let out = run_pipeline(&refs, &links, &opts)?;
     let names: Vec<String> = meshes.iter().map(|(n, _)| n.clone()).collect();
     let mut params = parameters_json(&opts);

@@ -649,3 +649,34 @@ fn malformed_list_pairs_name_the_spec() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15: a mesh of a multi-mesh `couple` that appears in no pair was
+/// accepted and came back uncoupled; it is refused by name before any work.
+#[test]
+fn a_mesh_in_no_pair_is_refused() {
+    let d = tmp_dir("lonely");
+    let (pa, pb, corr) = two_shapes(&d);
+    let out = d.join("out");
+    let spec = format!("0:1:{}", corr.display());
+    let r = cqhb(&[
+        "couple",
+        s(&pa),
+        s(&pb),
+        s(&pa),
+        "--corr",
+        &spec,
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("mesh 2")
+            && r.stderr
+                .contains("appears in no --corr or --functions pair"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
