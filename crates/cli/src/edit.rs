@@ -21,6 +21,8 @@ fn read_anchors(
         .with_context(|| format!("{name}: cannot read the anchors"))
         .map_err(|e| input_error!("{e:#}"))?;
     let (mut vertices, mut disp) = (Vec::new(), Vec::new());
+    // (vertex, line) of every anchor so far, for the duplicate check.
+    let mut lines: Vec<(usize, usize)> = Vec::new();
     for (l, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         if line.is_empty() {
@@ -47,6 +49,15 @@ fn read_anchors(
                 return Err(bad());
             }
         }
+        if let Some(first) = lines.iter().position(|&(u, _)| u == v as usize) {
+            return Err(input_error!(
+                "{name}:{}: vertex {} is anchored twice (first on line {}): one displacement per vertex",
+                l + 1,
+                t[0],
+                lines[first].1
+            ));
+        }
+        lines.push((v as usize, l + 1));
         vertices.push(v as usize);
         disp.push(d);
     }
@@ -57,17 +68,16 @@ fn read_anchors(
 }
 
 pub fn run(args: EditArgs) -> Result<()> {
+    // The anchors are checked before any eigensolve (they need only the
+    // first mesh's vertex count; reading it twice costs milliseconds).
+    let n_0 = cqhb_mesh::read_path(&args.mesh_0, None)?.n_vertices();
+    let (anchors, disp) = read_anchors(&args.anchors, args.anchors_one_based, n_0)?;
     let p = coupled_pair(
         [&args.mesh_0, &args.mesh_1],
         &args.corr,
         args.corr_one_based,
         args.sample,
         &args.options,
-    )?;
-    let (anchors, disp) = read_anchors(
-        &args.anchors,
-        args.anchors_one_based,
-        p.meshes[0].1.n_vertices(),
     )?;
     let params = EditParams {
         bending: args.bending,

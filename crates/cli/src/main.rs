@@ -20,6 +20,7 @@ mod generate;
 mod info;
 mod laplacian;
 mod matching;
+mod outputs;
 mod pose;
 mod render;
 mod similarity;
@@ -47,6 +48,7 @@ macro_rules! input_error {
 pub(crate) use input_error;
 
 fn run(cli: args::Cli) -> anyhow::Result<()> {
+    outputs::check(&cli.command)?;
     match cli.command {
         args::Command::Info(a) => info::run(a),
         args::Command::Convert(a) => convert::run(a),

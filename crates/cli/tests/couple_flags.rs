@@ -680,3 +680,104 @@ fn a_mesh_in_no_pair_is_refused() {
     assert!(!out.exists());
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15: output paths are checked before any work (exit 2 naming the
+/// path, well under the time of an eigensolve), and `edit`'s anchors are
+/// read before the coupling (a duplicated anchor gave "residual NaN").
+#[test]
+fn outputs_and_anchors_are_checked_before_any_work() {
+    let d = tmp_dir("outputs");
+    let (pa, pb, corr) = two_shapes(&d);
+    let file = d.join("a-file");
+    std::fs::write(&file, b"x").unwrap();
+    let under_file = file.join("sub");
+    let (c, f, u) = (s(&corr), s(&file), s(&under_file));
+    let no_folder = d.join("missing/out.off");
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["eigs", s(&pa), "--k", "5", "--out", f],
+            format!("--out {f}: exists and is not a folder"),
+        ),
+        (
+            vec!["laplacian", s(&pa), "--out", f],
+            format!("--out {f}: exists and is not a folder"),
+        ),
+        (
+            vec!["couple", s(&pa), s(&pb), "--corr", c, "--out", u],
+            format!("--out {u}: cannot create it"),
+        ),
+        (
+            vec!["match", s(&pa), s(&pb), "--corr", c, "--out", f],
+            format!("--out {f}: exists and is not a folder"),
+        ),
+        (
+            vec!["demo", "--out", f],
+            format!("--out {f}: exists and is not a folder"),
+        ),
+        (
+            vec![
+                "pose-transfer",
+                s(&pa),
+                s(&pb),
+                "--corr",
+                c,
+                "--out",
+                "x.xyz",
+            ],
+            "--out x.xyz: unknown mesh format".to_string(),
+        ),
+        (
+            vec![
+                "pose-transfer",
+                s(&pa),
+                s(&pb),
+                "--corr",
+                c,
+                "--out",
+                s(&no_folder),
+            ],
+            "does not exist".to_string(),
+        ),
+        (
+            vec!["render", s(&pa), "--out", s(&d)],
+            "is a folder".to_string(),
+        ),
+    ];
+    for (args, message) in &cases {
+        let r = cqhb(args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(
+            r.stderr.contains(message.as_str()),
+            "{args:?}: {}",
+            r.stderr
+        );
+        assert!(
+            r.elapsed.as_secs_f64() < 2.0,
+            "{args:?}: checked only after {:?}",
+            r.elapsed
+        );
+    }
+    let anchors = d.join("anchors.txt");
+    std::fs::write(&anchors, "0 0 0 0.1\n5 0 0 0\n0 0 0 0.2\n").unwrap();
+    let out = d.join("edit");
+    let r = cqhb(&[
+        "edit",
+        s(&pa),
+        s(&pb),
+        "--corr",
+        c,
+        "--anchors",
+        s(&anchors),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("anchors.txt:3: vertex 0 is anchored twice (first on line 1)"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&d).unwrap();
+}
