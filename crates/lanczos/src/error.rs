@@ -46,8 +46,12 @@ pub enum EigenError {
     /// pairs that did converge are returned, ascending.
     #[error(
         "no convergence after {restarts} restarts and {solves} solves: {} of {wanted} \
-         eigenpairs converged to the tolerance {tolerance:e}",
-        values.len()
+         eigenpairs converged to the tolerance {tolerance:e}{}; try an explicit shift \
+         slightly below the smallest wanted eigenvalue (Params::shift = Shift::Value, \
+         `cqhb eigs --sigma`), a larger basis (Params::max_basis) or more restarts \
+         (Params::max_restarts)",
+        values.len(),
+        converged_summary(values, residuals)
     )]
     NoConvergence {
         /// Number of pairs wanted.
@@ -79,4 +83,16 @@ pub enum EigenError {
         /// Eigenvalues found in the interval.
         found: usize,
     },
+}
+
+/// ", converged λ in [a, b], largest backward error e" for the message of
+/// [`EigenError::NoConvergence`], or nothing when none converged.
+fn converged_summary(values: &[f64], residuals: &[f64]) -> String {
+    match (values.first(), values.last()) {
+        (Some(lo), Some(hi)) => format!(
+            " (converged λ in [{lo:e}, {hi:e}], largest backward error {:.1e})",
+            residuals.iter().fold(0.0f64, |m, r| m.max(*r))
+        ),
+        _ => String::new(),
+    }
 }

@@ -147,7 +147,7 @@ pub use params::{
     DEFAULT_MAX_RESTARTS, DEFAULT_SLICE_SIZE, DEFAULT_SLICE_THRESHOLD, DEFAULT_TOLERANCE,
     MAX_AUTO_BLOCK_SIZE, Params, Progress, Shift,
 };
-pub use pencil::{MassMatrix, Pencil};
+pub use pencil::{MassMatrix, OUTLIER_FACTOR, Pencil};
 pub use residual::backward_errors;
 pub use shift_invert::{Factorization, Ordering};
 pub use solve::{Eigen, resolve_shift, solve, solve_with_progress};

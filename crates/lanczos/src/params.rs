@@ -26,7 +26,7 @@ pub const DEFAULT_SLICE_THRESHOLD: usize = 300;
 /// Default [`Params::slice_size`].
 pub const DEFAULT_SLICE_SIZE: usize = 150;
 /// The factor of [`Shift::Auto`]: $\sigma = -10^{-4} \cdot s$ with $s$ the
-/// mean of $a_{ii}/b_{ii}$.
+/// robust mean of $a_{ii}/b_{ii}$ ([`Pencil::diagonal_scale`](crate::Pencil::diagonal_scale)).
 pub const AUTO_SHIFT_FACTOR: f64 = 1e-4;
 
 /// The shift $\sigma$ of shift-invert: the solver returns the $k$
@@ -34,7 +34,9 @@ pub const AUTO_SHIFT_FACTOR: f64 = 1e-4;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shift {
     /// $\sigma = -10^{-4}\, s$, $s = \frac1n \sum_i a_{ii}/b_{ii}$
-    /// ([`AUTO_SHIFT_FACTOR`]): slightly below $0$, so that for a positive
+    /// ([`AUTO_SHIFT_FACTOR`]; the median of the ratios instead when the
+    /// mean exceeds ten times it, so that degenerate elements cannot drag
+    /// the shift away, [`Pencil::diagonal_scale`](crate::Pencil::diagonal_scale)): slightly below $0$, so that for a positive
     /// semi-definite $A$ (a Laplacian) $A - \sigma B$ is positive definite and
     /// the $k$ *smallest* eigenvalues come back.
     ///

@@ -10,6 +10,11 @@ use crate::kernels::map_cols;
 use crate::rows::{Row, WIDTH, axpy, gather, scatter};
 use faer::traits::pulp::{Arch, Simd, WithSimd};
 
+/// [`Pencil::diagonal_scale`] is the mean of $|a_{ii}|/b_{ii}$ unless the
+/// mean exceeds this many times the median (outliers from degenerate
+/// elements), and then the median.
+pub const OUTLIER_FACTOR: f64 = 10.0;
+
 /// The right-hand matrix $B$ of $A x = \lambda B x$ (a mass matrix).
 #[derive(Debug, Clone, Copy)]
 pub enum MassMatrix<'a> {
@@ -118,27 +123,49 @@ impl<'a> Pencil<'a> {
         }
     }
 
-    /// The mean of $a_{ii} / b_{ii}$, a scale of the spectrum (for a
-    /// cotangent Laplacian about half of $\lambda_{\max}$); used by
-    /// [`Shift::Auto`](crate::Shift::Auto). Falls back to $1$ if it is not
-    /// positive and finite.
+    /// A scale of the spectrum from the ratios $r_i = |a_{ii}| / b_{ii}$
+    /// (for a cotangent Laplacian their mean is about half of
+    /// $\lambda_{\max}$); used by [`Shift::Auto`](crate::Shift::Auto) and
+    /// for the gap tolerances. It is the mean of the $r_i$ unless that
+    /// exceeds [`OUTLIER_FACTOR`] times their median, and then the median.
+    ///
+    /// Why: on a well-shaped mesh mean and median agree within a small
+    /// factor, and the mean (the historical value) is kept bit for bit; a
+    /// few near-degenerate triangles (zero area, a huge $a_{ii}$ over a tiny
+    /// $b_{ii}$) can inflate the mean by orders of magnitude (issue #15: 194
+    /// zero-area faces of a level-4 icosphere, mean $1.9\cdot10^7$, median
+    /// 744), which pushes the automatic shift so far below the wanted
+    /// eigenvalues that their relative gaps vanish and nothing converges.
+    /// The median ignores such outliers. Falls back to $1$ if the result is
+    /// not positive and finite.
     pub fn diagonal_scale(&self) -> f64 {
         let n = self.n();
         if n == 0 {
             return 1.0;
         }
         let mut sum = 0.0;
+        let mut ratios = Vec::with_capacity(n);
         for j in 0..n {
             let ajj = diag_entry(self.a, j);
             let bjj = match self.b {
                 MassMatrix::Diagonal(d) => d[j],
                 MassMatrix::Sparse(m) => diag_entry(m, j),
             };
+            let r = if bjj > 0.0 { ajj.abs() / bjj } else { 0.0 };
             if bjj > 0.0 {
-                sum += ajj.abs() / bjj;
+                sum += r;
             }
+            ratios.push(r);
         }
-        let s = sum / n as f64;
+        let mean = sum / n as f64;
+        let mid = n / 2;
+        let (_, median, _) = ratios.select_nth_unstable_by(mid, f64::total_cmp);
+        let median = *median;
+        let s = if mean > OUTLIER_FACTOR * median && median > 0.0 && median.is_finite() {
+            median
+        } else {
+            mean
+        };
         if s.is_finite() && s > 0.0 { s } else { 1.0 }
     }
 
