@@ -45,25 +45,6 @@ fn collapsed_icosphere() -> TriMesh {
     out
 }
 
-#[allow(dead_code)]
-/// 61 level-1 icospheres (42 vertices each) side by side, one mesh.
-fn many_spheres(count: usize) -> TriMesh {
-    let s = icosphere(1).unwrap();
-    let mut pos = Vec::new();
-    let mut tri = Vec::new();
-    for c in 0..count {
-        let off = pos.len() as u32;
-        let x = 3.0 * c as f64;
-        pos.extend(s.positions().iter().map(|p| [p[0] + x, p[1], p[2]]));
-        tri.extend(
-            s.triangles()
-                .iter()
-                .map(|t| [t[0] + off, t[1] + off, t[2] + off]),
-        );
-    }
-    TriMesh::new(pos, tri).unwrap()
-}
-
 /// Issue #15, item 1: the zero-area faces inflate the mean of
 /// $a_{ii}/b_{ii}$ to about $2\cdot10^7$ (median 744); the automatic shift
 /// follows the median, and the default solve converges.
