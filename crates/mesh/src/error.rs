@@ -173,6 +173,18 @@ pub enum ParseErrorKind {
         /// Input length in bytes.
         len: usize,
     },
+    /// A binary input longer than its header count says.
+    #[error(
+        "the size is inconsistent: {extra} trailing bytes after the {declared} {what} the header declares"
+    )]
+    TrailingBytes {
+        /// What is counted.
+        what: &'static str,
+        /// Declared count.
+        declared: u64,
+        /// Bytes after the last declared record.
+        extra: u64,
+    },
     /// A valid file using a feature this reader does not support.
     #[error("unsupported: {0}")]
     Unsupported(String),

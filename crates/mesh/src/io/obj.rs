@@ -100,6 +100,12 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
                 fan_triangulate(&resolved, &mut triangles);
                 n_faces += 1;
             }
+            Some(keyword) if looks_like_mistyped_v_or_f(keyword) => {
+                return Err(lines.bad_token(
+                    "an OBJ keyword (case-sensitive `v` or `f`, followed by a space)",
+                    keyword,
+                ));
+            }
             _ => {}
         }
     }
@@ -125,6 +131,20 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
         ));
     }
     finish(FORMAT, positions, triangles)
+}
+
+/// Whether an unknown keyword is a mistyped vertex or face statement: `V`,
+/// `F`, or `v`/`f` (any case) directly followed by the start of a number.
+/// Legitimate statements (`vt`, `vn`, `vp`, `fo`, `o`, `g`, …) are not.
+fn looks_like_mistyped_v_or_f(keyword: &str) -> bool {
+    let mut chars = keyword.chars();
+    match (chars.next(), chars.next()) {
+        (Some('V' | 'F'), None) => true,
+        (Some('v' | 'V' | 'f' | 'F'), Some(c)) => {
+            c.is_ascii_digit() || matches!(c, '-' | '+' | '.')
+        }
+        _ => false,
+    }
 }
 
 /// Serializes a mesh as OBJ.
@@ -238,6 +258,44 @@ mod tests {
             kind(&format!("{src}f 1 2 99999999999999\n")).1,
             ParseErrorKind::IndexOutOfRange { .. }
         ));
+    }
+
+    #[test]
+    fn byte_order_mark_and_cr_line_endings_issue_15() {
+        // The BOM used to glue itself to the first `v`, which was then skipped
+        // and every later index shifted by one.
+        let body = "v 9 9 9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 3 4\nf 3 5 4\n";
+        let mut bytes = b"\xEF\xBB\xBF".to_vec();
+        bytes.extend_from_slice(body.as_bytes());
+        let m = read(&bytes).unwrap();
+        assert_eq!(m.n_vertices(), 5);
+        assert_eq!(m.positions()[0], [9.0, 9.0, 9.0]);
+        assert_eq!(m.triangles(), &[[0, 1, 2], [1, 2, 3], [2, 4, 3]]);
+        assert_eq!(read(body.replace('\n', "\r").as_bytes()).unwrap(), m);
+    }
+
+    #[test]
+    fn mistyped_vertex_and_face_keywords_are_errors_issue_15() {
+        let src = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        for (text, token) in [
+            (format!("{src}V 0 0 0\nf 1 2 3\n"), "V"),
+            (format!("{src}v1 0 0\nf 1 2 3\n"), "v1"),
+            (format!("{src}F 1 2 3\n"), "F"),
+            (format!("{src}f1 2 3\n"), "f1"),
+        ] {
+            let e = read(text.as_bytes()).unwrap_err();
+            assert_eq!(e.position, Position::Line(4), "{text:?}");
+            assert!(
+                matches!(&e.kind, ParseErrorKind::BadToken { found, .. } if found == token),
+                "{e}"
+            );
+            assert!(e.to_string().contains(&format!("{token:?}")), "{e}");
+        }
+        // Legitimate statements keep working.
+        let ok = format!(
+            "mtllib a.mtl\no o\ng g\ns 1\nusemtl m\n{src}vt 0 0\nvn 0 0 1\nvp 0.5\nl 1 2\np 1\nf 1 2 3\n"
+        );
+        assert_eq!(read(ok.as_bytes()).unwrap().n_triangles(), 1);
     }
 
     #[test]

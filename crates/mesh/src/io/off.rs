@@ -289,6 +289,14 @@ mod tests {
     }
 
     #[test]
+    fn byte_order_mark_issue_15() {
+        let text = "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+        let mut bom = b"\xEF\xBB\xBF".to_vec();
+        bom.extend_from_slice(text.as_bytes());
+        assert_eq!(read(&bom).unwrap(), read(text.as_bytes()).unwrap());
+    }
+
+    #[test]
     fn round_trip_is_exact() {
         let m = TriMesh::new(
             vec![

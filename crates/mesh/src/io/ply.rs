@@ -1297,6 +1297,14 @@ mod tests {
     }
 
     #[test]
+    fn byte_order_mark_issue_15() {
+        let text = ascii("3", "1", "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+        let mut bom = b"\xEF\xBB\xBF".to_vec();
+        bom.extend_from_slice(&text);
+        assert_eq!(read(&bom).unwrap(), read(&text).unwrap());
+    }
+
+    #[test]
     fn ascii_body_errors_name_the_line() {
         // Non-numeric token on line 10.
         let (k, p) = kind_at(&ascii("3", "1", "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"));

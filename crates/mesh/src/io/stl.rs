@@ -39,7 +39,8 @@
 //! triangles). A binary count that the input cannot hold is
 //! [`ParseErrorKind::CountTooLarge`], checked before anything is reserved;
 //! a binary input longer than its count says is
-//! [`ParseErrorKind::CountMismatch`]; both name byte 80, where the count is.
+//! [`ParseErrorKind::TrailingBytes`]; both name byte 80, where the count is.
+//! A UTF-8 byte order mark before `solid` is skipped.
 //! An ascii file must end with `endsolid` ([`ParseErrorKind::Truncated`]
 //! otherwise), and only white space or another `solid` may follow it.
 //!
@@ -63,7 +64,7 @@ use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 
 use crate::error::{ParseError, ParseErrorKind, Position, snippet};
-use crate::io::text::push_f64;
+use crate::io::text::{push_f64, strip_bom};
 use crate::io::{Encoding, WriteOptions, fan_triangulate, finish};
 use crate::trimesh::{TriMesh, cross, normalize, sub};
 
@@ -85,8 +86,8 @@ const RECORD: usize = 50;
 /// A [`ParseError`] naming the line (ascii) or byte offset (binary):
 /// [`ParseErrorKind::Empty`], [`ParseErrorKind::BadMagic`] for a short input
 /// that is neither, [`ParseErrorKind::CountTooLarge`] or
-/// [`ParseErrorKind::CountMismatch`] for a binary size that disagrees with
-/// the count, [`ParseErrorKind::NonFinite`], [`ParseErrorKind::BadToken`],
+/// [`ParseErrorKind::TrailingBytes`] for a binary input longer than its
+/// count says, [`ParseErrorKind::NonFinite`], [`ParseErrorKind::BadToken`],
 /// [`ParseErrorKind::Truncated`], [`ParseErrorKind::TooFewVertices`], …
 pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     if bytes.iter().all(u8::is_ascii_whitespace) {
@@ -104,7 +105,7 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     if needed == Some(bytes.len() as u64) {
         return read_binary(bytes, declared.unwrap_or(0));
     }
-    let text = bytes.trim_ascii_start();
+    let text = strip_bom(bytes).trim_ascii_start();
     let solid = text.len() >= 5 && text[..5].eq_ignore_ascii_case(b"solid");
     if solid && (declared.is_none() || !bytes.contains(&0)) {
         return read_ascii(bytes);
@@ -120,10 +121,10 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
                     len: bytes.len(),
                 }
             } else {
-                ParseErrorKind::CountMismatch {
+                ParseErrorKind::TrailingBytes {
                     what: "triangles",
                     declared: u64::from(n),
-                    found: held,
+                    extra: bytes.len() as u64 - needed,
                 }
             };
             Err(ParseError::new(FORMAT, Position::Byte(80), kind))
@@ -246,7 +247,7 @@ impl<'a> Tokens<'a> {
     fn new(bytes: &'a [u8]) -> Self {
         Tokens {
             bytes,
-            pos: 0,
+            pos: bytes.len() - strip_bom(bytes).len(),
             line: 1,
             last: 1,
         }
@@ -258,7 +259,8 @@ impl<'a> Tokens<'a> {
             if !b.is_ascii_whitespace() {
                 break;
             }
-            if b == b'\n' {
+            // `\n`, `\r\n` and a lone `\r` each end one line.
+            if b == b'\n' || (b == b'\r' && self.bytes.get(self.pos + 1) != Some(&b'\n')) {
                 self.line += 1;
             }
             self.pos += 1;
@@ -278,9 +280,13 @@ impl<'a> Tokens<'a> {
         Some((&self.bytes[start..self.pos], self.line))
     }
 
-    /// Skips the rest of the current line (up to, not including, its `\n`).
+    /// Skips the rest of the current line (up to, not including, its line break).
     fn skip_line(&mut self) {
-        while self.bytes.get(self.pos).is_some_and(|&b| b != b'\n') {
+        while self
+            .bytes
+            .get(self.pos)
+            .is_some_and(|&b| b != b'\n' && b != b'\r')
+        {
             self.pos += 1;
         }
     }
@@ -651,10 +657,10 @@ mod tests {
         assert_eq!(
             kind_at(&b),
             (
-                ParseErrorKind::CountMismatch {
+                ParseErrorKind::TrailingBytes {
                     what: "triangles",
                     declared: 2,
-                    found: 2
+                    extra: 1
                 },
                 Position::Byte(80)
             )
@@ -787,12 +793,49 @@ mod tests {
         b.extend_from_slice(&[0; 60]);
         assert!(matches!(
             kind_at(&b).0,
-            ParseErrorKind::CountMismatch {
+            ParseErrorKind::TrailingBytes {
                 declared: 1,
-                found: 2,
+                extra: 60,
                 ..
             }
         ));
+    }
+
+    #[test]
+    fn trailing_bytes_and_byte_order_mark_issue_15() {
+        // A binary file with 17 bytes after its 4 triangles used to say
+        // "declares 4 triangles, the file holds 4".
+        let mut b = binary(
+            b"x",
+            &[[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]; 4],
+        );
+        b.extend_from_slice(&[7; 17]);
+        let e = read(&b).unwrap_err();
+        assert_eq!(e.position, Position::Byte(80));
+        assert_eq!(
+            e.kind,
+            ParseErrorKind::TrailingBytes {
+                what: "triangles",
+                declared: 4,
+                extra: 17
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "<STL input>: byte 80: the size is inconsistent: 17 trailing bytes after the 4 triangles the header declares"
+        );
+        // An ascii file with a byte order mark used to be taken as binary
+        // ("1702130277 triangles").
+        let text = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        let mut bom = b"\xEF\xBB\xBF".to_vec();
+        bom.extend_from_slice(text.as_bytes());
+        assert_eq!(read(&bom).unwrap(), read(text.as_bytes()).unwrap());
+        // Classic Mac line endings, with the BOM.
+        let cr: Vec<u8> = bom
+            .iter()
+            .map(|&c| if c == b'\n' { b'\r' } else { c })
+            .collect();
+        assert_eq!(read(&cr).unwrap().n_triangles(), 1);
     }
 
     #[test]

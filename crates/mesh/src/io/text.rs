@@ -4,7 +4,8 @@ use crate::error::{ParseError, ParseErrorKind, Position, snippet};
 
 /// Iterates over the lines of a byte buffer with 1-based line numbers.
 ///
-/// Accepts `\n` and `\r\n` endings. A line that is not UTF-8 is an error
+/// Accepts `\n`, `\r\n` and lone `\r` (classic Mac OS) endings, and skips a
+/// UTF-8 byte order mark at the start. A line that is not UTF-8 is an error
 /// naming it, so binary garbage fed to a text reader fails at its first line.
 #[derive(Debug, Clone)]
 pub(crate) struct Lines<'a> {
@@ -16,7 +17,7 @@ pub(crate) struct Lines<'a> {
 impl<'a> Lines<'a> {
     pub(crate) fn new(bytes: &'a [u8], format: &'static str) -> Self {
         Lines {
-            rest: bytes,
+            rest: strip_bom(bytes),
             line: 0,
             format,
         }
@@ -45,18 +46,17 @@ impl<'a> Lines<'a> {
         let end = self
             .rest
             .iter()
-            .position(|&b| b == b'\n')
+            .position(|&b| b == b'\n' || b == b'\r')
             .unwrap_or(self.rest.len());
-        let mut raw = &self.rest[..end];
-        self.rest = if end < self.rest.len() {
-            &self.rest[end + 1..]
-        } else {
-            &[]
+        let raw = &self.rest[..end];
+        // `\r\n` is one line break; a lone `\r` or `\n` is one too.
+        let next = match self.rest.get(end..) {
+            Some([b'\r', b'\n', ..]) => end + 2,
+            Some([_, ..]) => end + 1,
+            _ => end,
         };
+        self.rest = &self.rest[next..];
         self.line += 1;
-        if let [head @ .., b'\r'] = raw {
-            raw = head;
-        }
         Some(std::str::from_utf8(raw).map_err(|_| {
             ParseError::new(
                 self.format,
@@ -134,6 +134,14 @@ impl<'a> Lines<'a> {
     }
 }
 
+/// The UTF-8 byte order mark some editors write at the start of a text file.
+pub(crate) const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// The input without a leading UTF-8 byte order mark.
+pub(crate) fn strip_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(BOM).unwrap_or(bytes)
+}
+
 /// Formats an `f64` so that parsing it back gives the same bits (Rust's
 /// shortest round-trip representation).
 pub(crate) fn push_f64(out: &mut String, x: f64) {
@@ -155,6 +163,21 @@ mod tests {
         assert_eq!(l.line(), 4);
         assert_eq!(l.next_content('#').unwrap().unwrap(), "c");
         assert!(l.next_content('#').is_none());
+    }
+
+    #[test]
+    fn bom_and_classic_mac_line_endings() {
+        // Issue #15: a byte order mark is skipped, a lone `\r` ends a line.
+        let mut l = Lines::new(b"\xEF\xBB\xBFa\rb\r\rc\r\nd\n\re", "T");
+        let got: Vec<_> = std::iter::from_fn(|| l.next_content('#'))
+            .map(|r| r.unwrap())
+            .collect();
+        assert_eq!(got, ["a", "b", "c", "d", "e"]);
+        assert_eq!(l.line(), 7);
+        let mut l = Lines::new(b"\xEF\xBB\xBFx\r", "T");
+        assert_eq!(l.next_line().unwrap().unwrap(), "x");
+        assert!(l.next_line().is_none());
+        assert_eq!(l.offset_in(5), 5);
     }
 
     #[test]
