@@ -21,8 +21,8 @@
 //!
 //! Primitive details: indices may be unsigned byte, short or int; without
 //! indices, vertices are taken in order (consecutive triplets for
-//! `TRIANGLES`). An index count that is not a multiple of three leaves the
-//! last one or two indices unused. Strips and fans follow the glTF
+//! `TRIANGLES`). An index (or, without indices, vertex) count that is not a
+//! multiple of three is an error naming the primitive. Strips and fans follow the glTF
 //! definitions (`TRIANGLE_STRIP` alternates the winding so all triangles
 //! face the same way); their triangles with a repeated vertex (the usual way
 //! of stitching strips) are dropped, while such triangles in `TRIANGLES`
@@ -50,7 +50,11 @@
 //!   escapes are decoded. **Policy**: URIs with a scheme (`http:`, `file:`,
 //!   a Windows drive `C:`), absolute paths and paths with a `..` component
 //!   are refused ([`ParseErrorKind::Unsupported`]), so a file can only read
-//!   buffers in its own folder or below it (symbolic links are not checked).
+//!   buffers in its own folder or below it. Every path component is checked
+//!   without following links before the file is opened: a symbolic link,
+//!   or a last component that is not a regular file (directory, FIFO,
+//!   device), is refused too ([`ParseErrorKind::Unsupported`], naming the
+//!   path; a buffer's bytes never appear in a message).
 //!   With `base_dir == None` (reading from bytes) an external buffer is
 //!   [`ParseErrorKind::Unsupported`], naming the URI. At most `byteLength`
 //!   bytes are read from a file.
@@ -788,6 +792,17 @@ impl<'a> Reader<'a> {
                 Some(a) => self.read_indices(a)?,
                 None => (0..n32).collect(),
             };
+            if mode == Mode::Triangles && corners.len() % 3 != 0 {
+                return Err(self.invalid(format!(
+                    "meshes[{m}].primitives[{p}] has {} {}, not a multiple of 3 as TRIANGLES needs",
+                    corners.len(),
+                    if index_accessor.is_some() {
+                        "indices"
+                    } else {
+                        "vertices (no indices)"
+                    }
+                )));
+            }
             let n_triangles = match mode {
                 Mode::Triangles => corners.len() / 3,
                 _ => corners.len().saturating_sub(2),
@@ -932,10 +947,38 @@ impl<'a> Reader<'a> {
                 crate::error::snippet(uri)
             )));
         };
-        let path = dir.join(relative);
+        let path = dir.join(&relative);
         let cannot = |e: std::io::Error| {
             self.invalid(format!("buffer {b}: cannot read {}: {e}", path.display()))
         };
+        // Every component below the folder must be a real directory and the
+        // last a regular file, checked without following links before the
+        // file is opened (opening a FIFO would block).
+        let mut at = dir.to_path_buf();
+        let n_components = relative.components().count();
+        for (k, component) in relative.components().enumerate() {
+            at.push(component);
+            let meta = std::fs::symlink_metadata(&at).map_err(cannot)?;
+            let kind = meta.file_type();
+            let last = k + 1 == n_components;
+            let refused = if kind.is_symlink() {
+                Some("a symbolic link")
+            } else if last && !kind.is_file() {
+                Some(if kind.is_dir() {
+                    "a directory"
+                } else {
+                    "not a regular file (a FIFO, socket or device)"
+                })
+            } else {
+                None
+            };
+            if let Some(what) = refused {
+                return Err(self.unsupported(format!(
+                    "buffer {b}: {} is {what}; only regular files beside the .gltf file are read",
+                    at.display()
+                )));
+            }
+        }
         let file = std::fs::File::open(&path).map_err(cannot)?;
         let mut data = Vec::new();
         file.take(declared).read_to_end(&mut data).map_err(cannot)?;
@@ -1862,6 +1905,76 @@ mod tests {
                 [3., 0., 0.]
             ]
         );
+    }
+
+    #[test]
+    fn triangle_index_count_not_a_multiple_of_3_issue_15() {
+        // 11 indices used to be truncated silently to 3 triangles.
+        let mut buffer = f32_bytes(&[0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0.]);
+        for i in [0u16, 1, 2, 0, 2, 3, 0, 1, 2, 0, 1] {
+            buffer.extend_from_slice(&i.to_le_bytes());
+        }
+        let doc = gltf_doc(
+            &buffer,
+            r#""bufferViews":[{"buffer":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":22}],
+            "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                         {"bufferView":1,"componentType":5123,"count":11,"type":"SCALAR"}],
+            "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}]"#,
+        );
+        let e = read(&doc, None).unwrap_err();
+        assert_eq!(
+            e.kind,
+            ParseErrorKind::Invalid(
+                "meshes[0].primitives[0] has 11 indices, not a multiple of 3 as TRIANGLES needs"
+                    .into()
+            ),
+            "{e}"
+        );
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn buffer_uri_symlinks_and_non_files_are_refused_issue_15() {
+        let dir = std::env::temp_dir().join(format!("cqhb-gltf-link-{}", std::process::id()));
+        let outside = std::env::temp_dir().join(format!("cqhb-gltf-secret-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("sub")).unwrap();
+        std::fs::create_dir_all(&outside).unwrap();
+        let mut secret = square_buffer();
+        secret.extend_from_slice(b"root:x:0:0:SECRET");
+        std::fs::write(outside.join("passwd"), &secret).unwrap();
+        std::fs::write(dir.join("square.bin"), square_buffer()).unwrap();
+        std::os::unix::fs::symlink(outside.join("passwd"), dir.join("link.bin")).unwrap();
+        std::os::unix::fs::symlink(&outside, dir.join("linkdir")).unwrap();
+        let doc = |uri: &str, len: usize| {
+            format!(
+                r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{len},"uri":"{uri}"}}],{SQUARE_VIEWS}}}"#
+            )
+        };
+        assert_eq!(
+            read(doc("square.bin", 60).as_bytes(), Some(&dir))
+                .unwrap()
+                .n_triangles(),
+            2
+        );
+        for (uri, what) in [
+            ("link.bin", "a symbolic link"),
+            ("linkdir/passwd", "a symbolic link"),
+            ("sub", "a directory"),
+        ] {
+            let e = read(doc(uri, secret.len()).as_bytes(), Some(&dir)).unwrap_err();
+            let message = e.to_string();
+            assert!(
+                matches!(e.kind, ParseErrorKind::Unsupported(_)),
+                "{uri}: {e}"
+            );
+            assert!(message.contains(what), "{uri}: {message}");
+            assert!(
+                !message.contains("SECRET") && !message.contains("root:"),
+                "{message}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+        std::fs::remove_dir_all(&outside).unwrap();
     }
 
     #[test]
