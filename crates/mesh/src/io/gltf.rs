@@ -792,7 +792,7 @@ impl<'a> Reader<'a> {
                 Some(a) => self.read_indices(a)?,
                 None => (0..n32).collect(),
             };
-            if mode == Mode::Triangles && corners.len() % 3 != 0 {
+            if mode == Mode::Triangles && !corners.len().is_multiple_of(3) {
                 return Err(self.invalid(format!(
                     "meshes[{m}].primitives[{p}] has {} {}, not a multiple of 3 as TRIANGLES needs",
                     corners.len(),
