@@ -45,7 +45,9 @@
 //!   declared elements is [`ParseErrorKind::CountMismatch`], and any
 //!   non-blank line after the last declared element is
 //!   [`ParseErrorKind::Invalid`] (strict: extra data usually means a wrong
-//!   count).
+//!   count). A list count larger than its count type holds (`259` for
+//!   `uchar`) is [`ParseErrorKind::Invalid`], naming the line. A UTF-8 byte
+//!   order mark before `ply` is skipped.
 //! - A binary body that ends inside a record (or a list count larger than
 //!   the bytes left) is [`ParseErrorKind::Truncated`], at the offset of the
 //!   value that does not fit. Bytes after the last declared element are
@@ -107,6 +109,33 @@ impl Scalar {
             Scalar::I16 | Scalar::U16 => 2,
             Scalar::I32 | Scalar::U32 | Scalar::F32 => 4,
             Scalar::F64 => 8,
+        }
+    }
+
+    /// The largest value of an integer type (`None` for floats).
+    fn int_max(self) -> Option<u64> {
+        Some(match self {
+            Scalar::I8 => i8::MAX as u64,
+            Scalar::U8 => u64::from(u8::MAX),
+            Scalar::I16 => i16::MAX as u64,
+            Scalar::U16 => u64::from(u16::MAX),
+            Scalar::I32 => i32::MAX as u64,
+            Scalar::U32 => u64::from(u32::MAX),
+            Scalar::F32 | Scalar::F64 => return None,
+        })
+    }
+
+    /// The PLY name of the type.
+    fn name(self) -> &'static str {
+        match self {
+            Scalar::I8 => "char",
+            Scalar::U8 => "uchar",
+            Scalar::I16 => "short",
+            Scalar::U16 => "ushort",
+            Scalar::I32 => "int",
+            Scalar::U32 => "uint",
+            Scalar::F32 => "float",
+            Scalar::F64 => "double",
         }
     }
 
@@ -594,9 +623,19 @@ fn read_ascii(header: &mut Header<'_>, len: usize) -> Result<Arrays, ParseError>
                             return Err(lines.bad_token(&format!("a number (property {name})"), t));
                         }
                     }
-                    (Property::List { name, .. }, slot) => {
+                    (Property::List { name, count, .. }, slot) => {
                         let t = next(&|| format!("the list count of property {name}"))?;
                         let n: u64 = t.parse().map_err(|_| lines.bad_token("a list count", t))?;
+                        if let Some(max) = count.int_max()
+                            && n > max
+                        {
+                            return Err(lines.error(ParseErrorKind::Invalid(format!(
+                                "the list count {n} of property {name} of {} {index} is out of \
+                                 range for its type {} (at most {max})",
+                                e.name,
+                                count.name()
+                            ))));
+                        }
                         polygon.clear();
                         for k in 0..n {
                             let t = next(&|| format!("item {k} of the {n}-item list {name}"))?;
@@ -1302,6 +1341,34 @@ mod tests {
         let mut bom = b"\xEF\xBB\xBF".to_vec();
         bom.extend_from_slice(&text);
         assert_eq!(read(&bom).unwrap(), read(&text).unwrap());
+    }
+
+    #[test]
+    fn ascii_list_count_out_of_range_for_its_type_issue_15() {
+        // 259 does not fit the `uchar` count type; it used to be accepted.
+        let mut indices = String::new();
+        for k in 0..259 {
+            indices.push_str(&format!(" {}", k % 3));
+        }
+        let text = ascii("3", "1", &format!("0 0 0\n1 0 0\n0 1 0\n259{indices}\n"));
+        let e = read(&text).unwrap_err();
+        assert_eq!(e.position, Position::Line(13));
+        assert_eq!(
+            e.kind,
+            ParseErrorKind::Invalid(
+                "the list count 259 of property vertex_indices of face 0 is out of range \
+                 for its type uchar (at most 255)"
+                    .into()
+            ),
+            "{e}"
+        );
+        // 255 fits.
+        let mut indices = String::new();
+        for k in 0..255 {
+            indices.push_str(&format!(" {}", k % 3));
+        }
+        let text = ascii("3", "1", &format!("0 0 0\n1 0 0\n0 1 0\n255{indices}\n"));
+        assert!(read(&text).is_ok());
     }
 
     #[test]
