@@ -13,7 +13,13 @@
 //! records are one per line, as in every real-world OFF file. Strict about
 //! counts: fewer records than declared is [`Truncated`](ParseErrorKind::Truncated),
 //! content after the declared faces is [`CountMismatch`](ParseErrorKind::CountMismatch).
-//! Counts are checked against the input size before anything is reserved.
+//! The space reserved is bounded by the input size; a count the input cannot
+//! hold is [`CountTooLarge`](ParseErrorKind::CountTooLarge) when the records
+//! run out, while a malformed record met first (a face of fewer than 3
+//! vertices, a vertex of fewer than 3 coordinates) is reported as itself.
+//! Values after `nv nf ne` on the counts line (a file on one line) are
+//! [`Invalid`](ParseErrorKind::Invalid). A UTF-8 byte order mark is skipped;
+//! lines may end with `\n`, `\r\n` or a lone `\r`.
 //! Not supported (error): `4OFF`/`nOFF` (other dimensions), `OFF BINARY`.
 //!
 //! # Write
@@ -58,12 +64,22 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     };
     let nv: u64 = lines.int(counts.next(), "the vertex count")?;
     let nf: u64 = lines.int(counts.next(), "the face count")?;
-    // The edge count is optional in practice and ignored.
+    // The edge count is optional in practice and ignored; anything after it
+    // means records that do not stand one per line.
+    let extra = counts.skip(1).count();
+    if extra > 0 {
+        return Err(lines.error(ParseErrorKind::Invalid(format!(
+            "{extra} more values after the counts `nv nf ne` on this line; OFF needs each \
+             vertex and each face on a line of its own"
+        ))));
+    }
     // Each vertex line takes at least 6 bytes ("0 0 0\n"), each face at least 8
-    // ("3 0 1 2\n"); the last line may lack its newline.
+    // ("3 0 1 2\n"); the last line may lack its newline. Counts beyond that
+    // are reported when the records run out (a malformed record met first
+    // is reported as itself); the space reserved is bounded either way.
     let rest = lines.remaining().len() + 1;
     let need = nv.saturating_mul(6).saturating_add(nf.saturating_mul(8));
-    if need > rest as u64 {
+    let too_large = (need > rest as u64).then(|| {
         let (what, declared, max) = if nv.saturating_mul(6) > rest as u64 {
             ("vertices", nv, (rest / 6) as u64)
         } else {
@@ -73,19 +89,22 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
                 (rest.saturating_sub(nv as usize * 6) / 8) as u64,
             )
         };
-        return Err(lines.error(ParseErrorKind::CountTooLarge {
+        lines.error(ParseErrorKind::CountTooLarge {
             what,
             declared,
             max,
             len: bytes.len(),
-        }));
-    }
+        })
+    });
+    let truncated = |lines: &Lines<'_>, what: String| {
+        too_large.clone().unwrap_or_else(|| lines.truncated(what))
+    };
     if nv > u64::from(u32::MAX) {
-        return Err(
+        return Err(too_large.clone().unwrap_or_else(|| {
             lines.error(ParseErrorKind::Mesh(crate::MeshError::TooManyVertices {
                 n_vertices: nv as usize,
-            })),
-        );
+            }))
+        }));
     }
     let nv = nv as usize;
     let nf = nf as usize;
@@ -94,7 +113,7 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     for v in 0..nv {
         let line = lines
             .next_content('#')
-            .ok_or_else(|| lines.truncated(format!("vertex {v} of {nv}")))??;
+            .ok_or_else(|| truncated(&lines, format!("vertex {v} of {nv}")))??;
         let mut t = line.split_whitespace();
         let x = lines.coord(t.next(), v)?;
         let y = lines.coord(t.next(), v)?;
@@ -107,7 +126,7 @@ pub fn read(bytes: &[u8]) -> Result<TriMesh, ParseError> {
     for f in 0..nf {
         let line = lines
             .next_content('#')
-            .ok_or_else(|| lines.truncated(format!("face {f} of {nf}")))??;
+            .ok_or_else(|| truncated(&lines, format!("face {f} of {nf}")))??;
         let mut t = line.split_whitespace();
         let k: usize = lines.int(t.next(), "the face's vertex count")?;
         if k < 3 {
@@ -285,6 +304,56 @@ mod tests {
         assert!(matches!(
             kind("OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n").1,
             ParseErrorKind::Mesh(crate::MeshError::NoTriangles)
+        ));
+    }
+
+    #[test]
+    fn malformed_records_are_reported_as_themselves_issue_15() {
+        // Each of these used to say "header declares 4 faces, but the
+        // 64-byte input can hold at most 3".
+        let vertices = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n";
+        let faces = "3 0 1 2\n3 0 2 3\n3 0 1 3\n";
+        for (count, bad) in [(0, "0\n"), (1, "1 0\n"), (2, "2 0 1\n")] {
+            let src = format!("OFF\n4 4 0\n{vertices}{faces}{bad}");
+            assert_eq!(
+                kind(&src),
+                (
+                    Position::Line(10),
+                    ParseErrorKind::TooFewVertices { face: 3, count }
+                ),
+                "{src:?}"
+            );
+        }
+        let src = format!("OFF\n4 4 0\n0 0 0\n1 0\n1 1 0\n0 1 0\n{faces}3 1 2 3\n");
+        let (position, kind_) = kind(&src);
+        assert_eq!(position, Position::Line(4));
+        assert_eq!(
+            kind_,
+            ParseErrorKind::Truncated {
+                expected: "3 coordinates of vertex 1".into()
+            }
+        );
+        // The whole file on one line.
+        let src = format!("OFF 4 4 0 {vertices}{faces}3 1 2 3\n").replace('\n', " ");
+        let e = read(src.as_bytes()).unwrap_err();
+        assert_eq!(e.position, Position::Line(1));
+        assert!(
+            e.to_string()
+                .contains("OFF needs each vertex and each face on a line of its own"),
+            "{e}"
+        );
+        // Classic Mac line endings are line breaks.
+        let src = format!("OFF\n4 4 0\n{vertices}{faces}3 1 2 3\n");
+        let m = read(src.as_bytes()).unwrap();
+        assert_eq!(m.n_triangles(), 4);
+        assert_eq!(read(src.replace('\n', "\r").as_bytes()).unwrap(), m);
+        // A count the input cannot hold is still reported as such.
+        assert!(matches!(
+            kind("OFF\n3 9 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+            (
+                Position::Line(2),
+                ParseErrorKind::CountTooLarge { what: "faces", .. }
+            )
         ));
     }
 
