@@ -76,7 +76,7 @@ fn file(flag: &str, path: &Path) -> Result<()> {
     }
 }
 
-/// [`file`], and the extension names a mesh format.
+/// [`file()`], and the extension names a mesh format.
 fn mesh_file(flag: &str, path: &Path) -> Result<()> {
     file(flag, path)?;
     if cqhb_mesh::Format::from_path(path).is_none() {
