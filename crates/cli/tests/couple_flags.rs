@@ -29,6 +29,14 @@ fn max_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// `cqhb couple A B --corr CORR EXTRA… --out OUT --quiet`.
+fn couple(pa: &Path, pb: &Path, corr: &Path, out: &Path, extra: &[&str]) -> common::Run {
+    let mut args = vec!["couple", s(pa), s(pb), "--corr", s(corr)];
+    args.extend_from_slice(extra);
+    args.extend_from_slice(&["--out", s(out), "--quiet"]);
+    cqhb(&args)
+}
+
 /// An ellipsoid and a bumpy sphere of one connectivity (162 vertices) and
 /// a pair file of 20 identity correspondences spread over the vertices.
 fn two_shapes(d: &Path) -> (PathBuf, PathBuf, PathBuf) {
@@ -110,23 +118,21 @@ fn procrustes_removes_the_residual_of_a_permuted_copy() {
     std::fs::write(&corr, text).unwrap();
     let out = d.join("out");
     // k' = 16 = 1 + 3 + 5 + 7 eigenfunctions: whole eigenspaces of the sphere.
-    let r = cqhb(&[
-        "couple",
-        s(&pa),
-        s(&pb),
-        "--corr",
-        s(&corr),
-        "--sample",
-        "40",
-        "--k",
-        "9",
-        "--k-prime",
-        "16",
-        "--procrustes",
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let r = couple(
+        &pa,
+        &pb,
+        &corr,
+        &out,
+        &[
+            "--sample",
+            "40",
+            "--k",
+            "9",
+            "--k-prime",
+            "16",
+            "--procrustes",
+        ],
+    );
     assert_eq!(r.code, 0, "{}\n{}", r.stdout, r.stderr);
     assert!(r.stdout.contains("Procrustes"), "{}", r.stdout);
     let report = json(&out.join("couple.json"));
@@ -161,22 +167,13 @@ fn band_coupling_is_the_librarys() {
     let d = tmp_dir("band");
     let (pa, pb, corr) = two_shapes(&d);
     let out = d.join("out");
-    let r = cqhb(&[
-        "couple",
-        s(&pa),
-        s(&pb),
-        "--corr",
-        s(&corr),
-        "--k",
-        "6",
-        "--k-prime",
-        "12",
-        "--band",
-        "3",
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let r = couple(
+        &pa,
+        &pb,
+        &corr,
+        &out,
+        &["--k", "6", "--k-prime", "12", "--band", "3"],
+    );
     assert_eq!(r.code, 0, "{}", r.stderr);
     let report = json(&out.join("couple.json"));
     assert_eq!(report["parameters"]["method"], "bands");
@@ -556,18 +553,7 @@ fn overflowing_mu_is_refused() {
     let (pa, pb, corr) = two_shapes(&d);
     for mu in ["1e155", "1e160"] {
         let out = d.join(format!("out-{mu}"));
-        let r = cqhb(&[
-            "couple",
-            s(&pa),
-            s(&pb),
-            "--corr",
-            s(&corr),
-            "--mu",
-            mu,
-            "--out",
-            s(&out),
-            "--quiet",
-        ]);
+        let r = couple(&pa, &pb, &corr, &out, &["--mu", mu]);
         assert_eq!(r.code, 2, "--mu {mu}: {}", r.stderr);
         assert!(
             r.stderr.contains("overflows") && r.stderr.contains("--procrustes"),
@@ -588,18 +574,7 @@ fn a_short_budget_names_the_budget_and_the_steps() {
     let d = tmp_dir("budget");
     let (pa, pb, corr) = two_shapes(&d);
     let out = d.join("out");
-    let r = cqhb(&[
-        "couple",
-        s(&pa),
-        s(&pb),
-        "--corr",
-        s(&corr),
-        "--max-iterations",
-        "1",
-        "--out",
-        s(&out),
-        "--quiet",
-    ]);
+    let r = couple(&pa, &pb, &corr, &out, &["--max-iterations", "1"]);
     assert_eq!(r.code, 1, "{}", r.stderr);
     assert!(
         r.stderr.contains("within --max-iterations 1 (")
