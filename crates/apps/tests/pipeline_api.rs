@@ -59,6 +59,14 @@ fn permuted(mesh: &TriMesh, step: usize) -> (TriMesh, Vec<[u32; 2]>) {
     (TriMesh::new(positions, triangles).unwrap(), pairs)
 }
 
+/// `e` is [`AppsError::InvalidParameter`] naming the parameter `name`.
+fn assert_invalid(e: &AppsError, name: &str) {
+    assert!(
+        matches!(e, AppsError::InvalidParameter { name: n, .. } if *n == name),
+        "{e}"
+    );
+}
+
 #[test]
 fn run_equals_its_steps() {
     let (a, b) = pair();
@@ -161,16 +169,7 @@ fn validation_comes_first_and_names_the_mesh() {
     );
     assert!(e.to_string().contains("tiny.off"), "{e}");
     let e = fail(&good, &points(vec![[0, 0]]), &Params::new(13, 12));
-    assert!(
-        matches!(
-            e,
-            AppsError::InvalidParameter {
-                name: "k_prime",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_invalid(&e, "k_prime");
     let e = fail(&good, &points(vec![[0, 500]]), &params);
     assert!(
         matches!(
@@ -210,49 +209,19 @@ fn validation_comes_first_and_names_the_mesh() {
     let mut weighted = params.clone();
     weighted.coupling.weights = Some(vec![1.0; 5]);
     let e = fail(&good, &points(vec![[0, 0]]), &weighted);
-    assert!(
-        matches!(
-            e,
-            AppsError::InvalidParameter {
-                name: "weights",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_invalid(&e, "weights");
     weighted.coupling.weights = Some(vec![1.0; 6]);
     weighted.coupling.method = Method::Procrustes;
     let e = fail(&good, &points(vec![[0, 0]]), &weighted);
-    assert!(
-        matches!(
-            e,
-            AppsError::InvalidParameter {
-                name: "weights",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_invalid(&e, "weights");
     let mut banded = params.clone();
     banded.coupling.method = Method::Bands { size: 4 };
     let e = fail(&good, &points(vec![[0, 0]]), &banded);
-    assert!(
-        matches!(
-            e,
-            AppsError::InvalidParameter {
-                name: "band size",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_invalid(&e, "band size");
     let mut mu = params.clone();
     mu.coupling.couple.mu = f64::NAN;
     let e = fail(&good, &points(vec![[0, 0]]), &mu);
-    assert!(
-        matches!(e, AppsError::InvalidParameter { name: "mu", .. }),
-        "{e}"
-    );
+    assert_invalid(&e, "mu");
     let e = fail(
         &good,
         &[Link::Points(Correspondence {
@@ -262,16 +231,7 @@ fn validation_comes_first_and_names_the_mesh() {
         })],
         &params,
     );
-    assert!(
-        matches!(
-            e,
-            AppsError::InvalidParameter {
-                name: "correspondence",
-                ..
-            }
-        ),
-        "{e}"
-    );
+    assert_invalid(&e, "correspondence");
 }
 
 /// Procrustes (μ → ∞) on permuted copies of a sphere, coupled along a path
