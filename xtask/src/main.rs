@@ -20,6 +20,7 @@
 
 mod bench;
 mod figures;
+mod match_bench;
 mod scipy;
 
 use std::fmt::Write as _;
@@ -45,6 +46,7 @@ fn main() -> Result<()> {
             };
             bench::run(data.as_deref(), scipy)
         }
+        "match-bench" => match_bench::run(&rest),
         "bench-stage" => {
             let name = rest.first().context("bench-stage NAME [DATA]")?;
             let data = rest
@@ -57,6 +59,9 @@ fn main() -> Result<()> {
         "" | "help" | "--help" | "-h" => {
             println!("usage: cargo xtask data-report [--data DIR] [--check]");
             println!("       cargo xtask bench [--data DIR] [--scipy]");
+            println!(
+                "       cargo xtask match-bench [--pairs noniso|iso|all] [--landmarks L] [--pyfm] [--methods a,b] [--data DIR] [--out DIR]"
+            );
             println!(
                 "       cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]"
             );
