@@ -127,3 +127,86 @@ pub fn landmark_heat_kernels(
     }
     out
 }
+
+/// Energies and bandwidth of the wave kernels as pyFM chooses them
+/// (`auto_WKS`): with $e_{\min} = \log\lambda_{\min}$ (first non-zero) and
+/// $e_{\max} = \log\lambda_{\max}$, $\sigma = 7(e_{\max} - e_{\min})/q$ and
+/// `count` = $q$ energies evenly spaced in
+/// $[e_{\min} + 2\sigma, e_{\max} - 2\sigma]$, so that no band hangs over the
+/// end of the computed spectrum. Returns (energies, $\sigma$).
+pub fn wave_energies(evals: &[f64], count: usize) -> (Vec<f64>, f64) {
+    let min = first_positive(evals);
+    let max = evals.iter().copied().fold(0.0, f64::max);
+    let (lo, hi) = (min.ln(), max.ln());
+    let sigma = (7.0 * (hi - lo) / count.max(1) as f64).max(f64::MIN_POSITIVE);
+    let (a, b) = (lo + 2.0 * sigma, hi - 2.0 * sigma);
+    let energies = match count {
+        0 => Vec::new(),
+        1 => vec![0.5 * (a + b)],
+        _ => (0..count)
+            .map(|i| a + (b - a) * i as f64 / (count - 1) as f64)
+            .collect(),
+    };
+    (energies, sigma)
+}
+
+/// The band-pass weights $g_i(e)/\sum_i g_i(e)$,
+/// $g_i(e) = \exp(-(e - \log\lambda_i)^2 / 2\sigma^2)$, of each energy
+/// (rows) over the eigenpairs (columns; zero eigenvalues get weight 0).
+fn wave_weights(evals: &[f64], energies: &[f64], sigma: f64) -> Mat<f64> {
+    let min = first_positive(evals);
+    let mut w = Mat::from_fn(energies.len(), evals.len(), |c, i| {
+        if evals[i] >= min {
+            (-(energies[c] - evals[i].ln()).powi(2) / (2.0 * sigma * sigma)).exp()
+        } else {
+            0.0
+        }
+    });
+    for c in 0..energies.len() {
+        let s: f64 = (0..evals.len()).map(|i| w[(c, i)]).sum();
+        if s > 0.0 {
+            for i in 0..evals.len() {
+                w[(c, i)] /= s;
+            }
+        }
+    }
+    w
+}
+
+/// Wave kernel signatures at given energies (pyFM's scaled `WKS`):
+/// $\sum_i \hat g_i(e)\,\phi_i(x)^2$ with the normalized weights
+/// $\hat g_i(e) = g_i(e)/\sum_j g_j(e)$. $n\times$ `energies.len()`.
+pub fn wave_kernel_signature(
+    evals: &[f64],
+    evecs: MatRef<'_, f64>,
+    energies: &[f64],
+    sigma: f64,
+) -> Mat<f64> {
+    let w = wave_weights(evals, energies, sigma);
+    let sq = Mat::from_fn(evecs.nrows(), evals.len(), |x, i| evecs[(x, i)].powi(2));
+    sq * w.transpose()
+}
+
+/// Wave kernels around landmarks (pyFM's scaled `lm_WKS`): column
+/// $l\cdot q + c$ is $\sum_i \hat g_i(e_c)\,\phi_i(p_l)\,\phi_i(x)$, the band
+/// $e_c$ of the spectral delta at landmark $p_l$. Landmark-major, like
+/// [`landmark_heat_kernels`].
+///
+/// # Panics
+/// If a landmark is not a row of `evecs`.
+pub fn landmark_wave_kernels(
+    evals: &[f64],
+    evecs: MatRef<'_, f64>,
+    landmarks: &[usize],
+    energies: &[f64],
+    sigma: f64,
+) -> Mat<f64> {
+    let w = wave_weights(evals, energies, sigma);
+    let q = energies.len();
+    // coefficients (k' × p·q): w[c, i] φ_i(p_l)
+    let coef = Mat::from_fn(evals.len(), landmarks.len() * q, |i, col| {
+        let (l, c) = (col / q, col % q);
+        w[(c, i)] * evecs[(landmarks[l], i)]
+    });
+    evecs * coef.as_ref()
+}

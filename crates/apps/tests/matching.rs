@@ -48,6 +48,7 @@ fn eq18_recovers_a_planted_map_with_and_without_descriptor_commutativity() {
     let none = FmapParams {
         laplacian_commutativity: 0.0,
         descriptor_commutativity: 0.0,
+        resolvent_gamma: None,
     };
     let c = solve_fmap(a.as_ref(), b.as_ref(), &evals, &evals, &[], &none).unwrap();
     assert!(max_diff(&c, &c_true) < 1e-10);
@@ -62,6 +63,7 @@ fn eq18_recovers_a_planted_map_with_and_without_descriptor_commutativity() {
     let with = FmapParams {
         laplacian_commutativity: 0.0,
         descriptor_commutativity: 1.0,
+        resolvent_gamma: None,
     };
     let c = solve_fmap(a.as_ref(), b.as_ref(), &evals, &evals, &ops, &with).unwrap();
     assert!(max_diff(&c, &c_true) < 1e-9);
@@ -72,6 +74,76 @@ fn eq18_recovers_a_planted_map_with_and_without_descriptor_commutativity() {
     // Laplacian commutativity alone determines a diagonal map for distinct eigenvalues.
     let reg = FmapParams::default();
     assert!(solve_fmap(short.as_ref(), bs.as_ref(), &evals, &evals, &[], &reg).is_ok());
+}
+
+/// [`FmapParams`]'s energy evaluated term by term, as documented.
+fn fmap_energy(
+    c: &Mat<f64>,
+    a: &Mat<f64>,
+    b: &Mat<f64>,
+    mask: &Mat<f64>,
+    ops: &[(Mat<f64>, Mat<f64>)],
+    params: &FmapParams,
+) -> f64 {
+    let f2 = |m: &Mat<f64>| m.norm_l2().powi(2);
+    let mut e = f2(&(c * a - b)) / f2(b);
+    let mn = f2(mask).sqrt();
+    for i in 0..c.nrows() {
+        for j in 0..c.ncols() {
+            e += params.laplacian_commutativity * mask[(i, j)] / mn * c[(i, j)].powi(2);
+        }
+    }
+    let sy: f64 = ops.iter().map(|(_, y)| f2(y)).sum();
+    for (x, y) in ops {
+        e += params.descriptor_commutativity * f2(&(c * x - y * c)) / sy;
+    }
+    e
+}
+
+#[test]
+fn eq18_solution_is_the_energy_minimum_with_non_commuting_operators() {
+    // k1 ≠ k2, operators that no map commutes with, the resolvent mask: the
+    // solve must still return the stationary point of the documented energy.
+    let mut rng = Rng::new(11);
+    let (k1, k2, p) = (5, 4, 9);
+    let a = gaussian(&mut rng, k1, p);
+    let b = gaussian(&mut rng, k2, p);
+    let ev1: Vec<f64> = (0..k1).map(|i| 0.3 * i as f64).collect();
+    let ev2: Vec<f64> = (0..k2).map(|i| 0.35 * i as f64).collect();
+    let ops: Vec<(Mat<f64>, Mat<f64>)> = (0..4)
+        .map(|_| (gaussian(&mut rng, k1, k1), gaussian(&mut rng, k2, k2)))
+        .collect();
+    let params = FmapParams {
+        laplacian_commutativity: 0.3,
+        descriptor_commutativity: 0.7,
+        resolvent_gamma: Some(0.5),
+    };
+    let c = solve_fmap(a.as_ref(), b.as_ref(), &ev1, &ev2, &ops, &params).unwrap();
+    // the resolvent mask of the docs, spelled out
+    let scale = 0.3 * 4.0f64; // the larger of both spectra's maxima
+    let part = |l: f64| {
+        let g = (l / scale).sqrt();
+        (g / (g * g + 1.0), 1.0 / (g * g + 1.0))
+    };
+    let mask = Mat::from_fn(k2, k1, |i, j| {
+        let ((r1, m1), (r2, m2)) = (part(ev1[j]), part(ev2[i]));
+        (r1 - r2).powi(2) + (m1 - m2).powi(2)
+    });
+    let e0 = fmap_energy(&c, &a, &b, &mask, &ops, &params);
+    let h = 1e-5;
+    for i in 0..k2 {
+        for j in 0..k1 {
+            let mut plus = c.clone();
+            plus[(i, j)] += h;
+            let mut minus = c.clone();
+            minus[(i, j)] -= h;
+            let ep = fmap_energy(&plus, &a, &b, &mask, &ops, &params);
+            let em = fmap_energy(&minus, &a, &b, &mask, &ops, &params);
+            let grad = (ep - em) / (2.0 * h);
+            assert!(grad.abs() < 1e-7, "∂E/∂C[{i},{j}] = {grad}");
+            assert!(ep >= e0 && em >= e0);
+        }
+    }
 }
 
 #[test]

@@ -85,6 +85,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         fmap: cqhb_apps::fmap::FmapParams {
             laplacian_commutativity: args.laplacian_commutativity,
             descriptor_commutativity: args.descriptor_commutativity,
+            ..Default::default()
         },
         recouple_rounds: args.recouple,
         recouple_points: args.recouple_points,

@@ -102,5 +102,221 @@ pub const METHODS: &[Method] = &[
 ];
 
 pub fn find(name: &str) -> Option<&'static Method> {
-    METHODS.iter().find(|m| m.name == name)
+    METHODS
+        .iter()
+        .find(|m| m.name == name)
+        .or_else(|| research(name).map(|m| &*Box::leak(Box::new(m))))
+}
+
+/// Geodesic distances (÷ √area) from each landmark, one column per landmark.
+pub fn landmark_distances(mesh: &TriMesh, b: &SpectralBasis, points: &[usize]) -> Result<faer::Mat<f64>> {
+    use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
+    let geo = HeatGeodesics::new(mesh, &b.laplacian, &HeatParams::default())?;
+    let mut d = geo.distances(points)?;
+    let s = 1.0 / b.laplacian.mass.total().sqrt();
+    for j in 0..d.ncols() {
+        for i in 0..d.nrows() {
+            d[(i, j)] *= s;
+        }
+    }
+    Ok(d)
+}
+
+fn scaled(b: &SpectralBasis, k: usize) -> faer::Mat<f64> {
+    let s = b.laplacian.mass.total().sqrt();
+    faer::Mat::from_fn(b.n(), k, |i, j| s * b.vectors()[(i, j)])
+}
+
+pub fn anchored_with(input: &Input<'_>, k_final: usize, weight: f64) -> Result<Vec<usize>> {
+    use cqhb_apps::fmap::{AnchoredParams, anchored_zoomout};
+    let p = MatchParams {
+        method: MatchMethod::Laplacian,
+        ..MatchParams::default()
+    };
+    let (b1, b2) = (truncated(input.basis_1, 40), truncated(input.basis_2, 40));
+    let m = match_shapes(&b1, &b2, input.landmarks, &p)?;
+    let (a1, a2) = (
+        input.basis_1.laplacian.mass.total(),
+        input.basis_2.laplacian.mass.total(),
+    );
+    let c0 = faer::Mat::from_fn(20, 20, |i, j| (a2 / a1).sqrt() * m.initial_fmap_12[(i, j)]);
+    let l1: Vec<usize> = input.landmarks.iter().map(|p| p[0] as usize).collect();
+    let l2: Vec<usize> = input.landmarks.iter().map(|p| p[1] as usize).collect();
+    let f1 = landmark_distances(input.mesh_1, input.basis_1, &l1)?;
+    let f2 = landmark_distances(input.mesh_2, input.basis_2, &l2)?;
+    let (c, p2p) = anchored_zoomout(
+        c0.as_ref(),
+        scaled(input.basis_1, k_final).as_ref(),
+        scaled(input.basis_2, k_final).as_ref(),
+        f1.as_ref(),
+        f2.as_ref(),
+        input.landmarks,
+        &AnchoredParams {
+            k_final,
+            feature_weight: weight,
+            ..AnchoredParams::default()
+        },
+    )?;
+    let _ = c;
+    Ok(p2p)
+}
+
+pub fn research(name: &str) -> Option<Method> {
+    let run: fn(&Input<'_>) -> Result<Vec<usize>> = match name {
+        "anch-w0" => |i| anchored_with(i, 60, 0.0),
+        "anch-w1" => |i| anchored_with(i, 60, 1.0),
+        "anch-w3" => |i| anchored_with(i, 60, 3.0),
+        "anch-w10" => |i| anchored_with(i, 60, 10.0),
+        "anch-w3-k40" => |i| anchored_with(i, 40, 3.0),
+        "anch-w3-k100" => |i| anchored_with(i, 100, 3.0),
+        "wks" => |i| wks_only(i, &WKS_BASE),
+        "wks-a1e-2" => |i| wks_only(i, &WksCfg { alpha: 1e-2, ..WKS_BASE }),
+        "wks-a1e-1" => |i| wks_only(i, &WksCfg { alpha: 1e-1, ..WKS_BASE }),
+        "wks-b0" => |i| wks_only(i, &WksCfg { beta: 0.0, ..WKS_BASE }),
+        "wks-b10" => |i| wks_only(i, &WksCfg { beta: 10.0, ..WKS_BASE }),
+        "wks-g0" => |i| wks_only(i, &WksCfg { gamma: None, ..WKS_BASE }),
+        "wks-kd60" => |i| wks_only(i, &WksCfg { k_descr: 60, ..WKS_BASE }),
+        "wa-w0-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 0.0),
+        "wa-w0-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 0.0),
+        "wa-w1-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 1.0),
+        "wa-w3-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 3.0),
+        "wa-w3-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 3.0),
+        "wa-w1-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 1.0),
+        _ => return None,
+    };
+    Some(Method {
+        name: Box::leak(name.to_string().into_boxed_str()),
+        about: "research",
+        k_prime: 100,
+        run,
+    })
+}
+
+pub struct WksCfg {
+    pub k: usize,
+    pub energies: usize,
+    pub step: usize,
+    pub k_descr: usize,
+    pub alpha: f64,
+    pub beta: f64,
+    pub gamma: Option<f64>,
+}
+
+/// Normalized (area 1) shape: Φ√A, λA, D/A.
+pub struct Normalized {
+    pub phi: faer::Mat<f64>,
+    pub evals: Vec<f64>,
+    pub mass: Vec<f64>,
+}
+
+pub fn normalized(b: &SpectralBasis) -> Normalized {
+    let a = b.laplacian.mass.total();
+    Normalized {
+        phi: scaled(b, b.k_prime()),
+        evals: b.values().iter().map(|l| l * a).collect(),
+        mass: b.laplacian.mass.lumped().iter().map(|m| m / a).collect(),
+    }
+}
+
+fn descriptors(s: &Normalized, landmarks: &[usize], cfg: &WksCfg) -> faer::Mat<f64> {
+    use cqhb_apps::descriptors::{landmark_wave_kernels, wave_energies, wave_kernel_signature};
+    let ev = &s.evals[..cfg.k_descr];
+    let phi = s.phi.as_ref().subcols(0, cfg.k_descr);
+    let (e, sigma) = wave_energies(ev, cfg.energies);
+    let e: Vec<f64> = e.into_iter().step_by(cfg.step).collect();
+    let w = wave_kernel_signature(ev, phi, &e, sigma);
+    let l = landmark_wave_kernels(ev, phi, landmarks, &e, sigma);
+    let mut f = faer::Mat::from_fn(w.nrows(), w.ncols() + l.ncols(), |i, j| {
+        if j < w.ncols() { w[(i, j)] } else { l[(i, j - w.ncols())] }
+    });
+    for j in 0..f.ncols() {
+        let n: f64 = (0..f.nrows()).map(|i| f[(i, j)].powi(2) * s.mass[i]).sum::<f64>().sqrt();
+        if n > 0.0 {
+            for i in 0..f.nrows() {
+                f[(i, j)] /= n;
+            }
+        }
+    }
+    f
+}
+
+/// (normalized shapes, fmap_12 k×k in the normalized bases)
+pub fn wks_fmap(input: &Input<'_>, cfg: &WksCfg) -> Result<(Normalized, Normalized, faer::Mat<f64>)> {
+    use cqhb_apps::fmap::{FmapParams, multiplication_operator, solve_fmap};
+    let (n1, n2) = (normalized(input.basis_1), normalized(input.basis_2));
+    let l1: Vec<usize> = input.landmarks.iter().map(|p| p[0] as usize).collect();
+    let l2: Vec<usize> = input.landmarks.iter().map(|p| p[1] as usize).collect();
+    let (f1, f2) = (descriptors(&n1, &l1, cfg), descriptors(&n2, &l2, cfg));
+    let k = cfg.k;
+    let (p1, p2) = (n1.phi.as_ref().subcols(0, k), n2.phi.as_ref().subcols(0, k));
+    let proj = |phi: faer::MatRef<'_, f64>, m: &[f64], f: &faer::Mat<f64>| -> faer::Mat<f64> {
+        let df = faer::Mat::from_fn(f.nrows(), f.ncols(), |i, j| m[i] * f[(i, j)]);
+        phi.transpose() * df.as_ref()
+    };
+    let (a, b) = (proj(p1, &n1.mass, &f1), proj(p2, &n2.mass, &f2));
+    let ops: Vec<_> = if cfg.beta > 0.0 {
+        (0..f1.ncols())
+            .map(|d| {
+                let c1: Vec<f64> = (0..f1.nrows()).map(|i| f1[(i, d)]).collect();
+                let c2: Vec<f64> = (0..f2.nrows()).map(|i| f2[(i, d)]).collect();
+                (
+                    multiplication_operator(p1, &n1.mass, &c1),
+                    multiplication_operator(p2, &n2.mass, &c2),
+                )
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let c = solve_fmap(
+        a.as_ref(),
+        b.as_ref(),
+        &n1.evals[..k],
+        &n2.evals[..k],
+        &ops,
+        &FmapParams {
+            laplacian_commutativity: cfg.alpha,
+            descriptor_commutativity: cfg.beta,
+            resolvent_gamma: cfg.gamma,
+        },
+    )?;
+    Ok((n1, n2, c))
+}
+
+pub fn wks_only(input: &Input<'_>, cfg: &WksCfg) -> Result<Vec<usize>> {
+    let (n1, n2, c) = wks_fmap(input, cfg)?;
+    Ok(cqhb_apps::fmap::p2p_from_fmap(
+        c.as_ref(),
+        n1.phi.as_ref().subcols(0, cfg.k),
+        n2.phi.as_ref().subcols(0, cfg.k),
+    ))
+}
+
+pub const WKS_BASE: WksCfg = WksCfg {
+    k: 20,
+    energies: 100,
+    step: 2,
+    k_descr: 100,
+    alpha: 1e-3,
+    beta: 1.0,
+    gamma: Some(0.5),
+};
+
+pub fn wks_anchored(input: &Input<'_>, cfg: &WksCfg, k_final: usize, step: usize, weight: f64) -> Result<Vec<usize>> {
+    use cqhb_apps::fmap::{AnchoredParams, anchored_zoomout};
+    let (n1, n2, c0) = wks_fmap(input, cfg)?;
+    let l1: Vec<usize> = input.landmarks.iter().map(|p| p[0] as usize).collect();
+    let l2: Vec<usize> = input.landmarks.iter().map(|p| p[1] as usize).collect();
+    let f1 = landmark_distances(input.mesh_1, input.basis_1, &l1)?;
+    let f2 = landmark_distances(input.mesh_2, input.basis_2, &l2)?;
+    let (_, p2p) = anchored_zoomout(
+        c0.as_ref(),
+        n1.phi.as_ref().subcols(0, k_final),
+        n2.phi.as_ref().subcols(0, k_final),
+        f1.as_ref(),
+        f2.as_ref(),
+        input.landmarks,
+        &AnchoredParams { k_final, step, feature_weight: weight, ..AnchoredParams::default() },
+    )?;
+    Ok(p2p)
 }

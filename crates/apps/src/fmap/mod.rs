@@ -13,11 +13,13 @@
 //! - [`p2p_from_fmap`]: nearest neighbours in the spectral embedding.
 //! - [`icp_refine`] and [`zoomout`]: refinements.
 
+mod anchored;
 mod from_p2p;
 mod p2p;
 mod refine;
 mod solve;
 
+pub use anchored::{AnchoredParams, anchored_zoomout};
 pub use from_p2p::fmap_from_p2p;
 pub use p2p::{nearest_neighbors, p2p_from_fmap};
 pub use refine::{IcpParams, ZoomOutParams, icp_refine, zoomout};

@@ -30,6 +30,16 @@ pub struct FmapParams {
     /// splits into $k_2$ independent $k_1\times k_1$ systems); pyFM's `w_dcomm`
     /// is 1. Needs the operators and $k_1k_2 \le$ [`MAX_DENSE_UNKNOWNS`].
     pub descriptor_commutativity: f64,
+    /// `Some(γ)`: the Laplacian commutativity weights are the resolvent mask
+    /// of Ren et al. (SGP 2019, pyFM's default with γ = 0.5),
+    /// $(\Re_{1,j} - \Re_{2,i})^2 + (\Im_{1,j} - \Im_{2,i})^2$ with
+    /// $\Re = \tilde\lambda^\gamma/(\tilde\lambda^{2\gamma} + 1)$,
+    /// $\Im = 1/(\tilde\lambda^{2\gamma} + 1)$ and $\tilde\lambda$ both spectra
+    /// divided by their common maximum: bounded in $k$, where
+    /// $(\lambda_{1,j} - \lambda_{2,i})^2$ grows without bound and lets the
+    /// highest frequencies dominate. `None` (default): the squared
+    /// differences.
+    pub resolvent_gamma: Option<f64>,
 }
 
 impl Default for FmapParams {
@@ -37,6 +47,31 @@ impl Default for FmapParams {
         Self {
             laplacian_commutativity: 1e-3,
             descriptor_commutativity: 0.0,
+            resolvent_gamma: None,
+        }
+    }
+}
+
+/// The Laplacian commutativity weights $M_{ij}$ ($k_2\times k_1$) of
+/// [`FmapParams`].
+fn commutativity_mask(evals_1: &[f64], evals_2: &[f64], gamma: Option<f64>) -> Mat<f64> {
+    let (k1, k2) = (evals_1.len(), evals_2.len());
+    match gamma {
+        None => Mat::from_fn(k2, k1, |i, j| (evals_1[j] - evals_2[i]).powi(2)),
+        Some(g) => {
+            let scale = evals_1
+                .iter()
+                .chain(evals_2)
+                .fold(0.0f64, |m, l| m.max(l.abs()))
+                .max(f64::MIN_POSITIVE);
+            let parts = |l: f64| {
+                let lg = (l.abs() / scale).powf(g);
+                (lg / (lg * lg + 1.0), 1.0 / (lg * lg + 1.0))
+            };
+            Mat::from_fn(k2, k1, |i, j| {
+                let ((r1, m1), (r2, m2)) = (parts(evals_1[j]), parts(evals_2[i]));
+                (r1 - r2).powi(2) + (m1 - m2).powi(2)
+            })
         }
     }
 }
@@ -112,7 +147,7 @@ pub fn solve_fmap(
         )));
     }
     let sb = frob2(b).max(f64::MIN_POSITIVE);
-    let mut w = Mat::from_fn(k2, k1, |i, j| (evals_1[j] - evals_2[i]).powi(2));
+    let mut w = commutativity_mask(evals_1, evals_2, params.resolvent_gamma);
     let wn = frob2(w.as_ref()).sqrt();
     if wn > 0.0 {
         w = Mat::from_fn(k2, k1, |i, j| alpha * w[(i, j)] / wn);
@@ -170,23 +205,33 @@ pub fn solve_fmap(
         }
     }
     let bw = beta / sy;
+    // Σ_d ‖C X_d − Y_d C‖² has the normal matrix
+    // Σ_d (X_d X_dᵀ ⊗ I) + (I ⊗ Y_dᵀ Y_d) − (X_d ⊗ Y_d) − (X_dᵀ ⊗ Y_dᵀ), assembled from
+    // three sums over the operators: Σ X Xᵀ, Σ Yᵀ Y and S = Σ vec(X) vec(Y)ᵀ
+    // (one product of k1² × d by d × k2², not d products of k⁴ loops).
+    let mut xxt = Mat::<f64>::zeros(k1, k1);
+    let mut yty = Mat::<f64>::zeros(k2, k2);
+    let xs = Mat::from_fn(k1 * k1, ops.len(), |r, d| ops[d].0[(r / k1, r % k1)]);
+    let ys = Mat::from_fn(ops.len(), k2 * k2, |d, r| ops[d].1[(r / k2, r % k2)]);
     for (x, y) in ops {
-        let xxt: Mat<f64> = x * x.transpose();
-        let yty: Mat<f64> = y.transpose() * y;
-        for jp in 0..k1 {
-            for ip in 0..k2 {
-                let col = ip + jp * k2;
-                for j in 0..k1 {
-                    for i in 0..k2 {
-                        let mut v = -x[(j, jp)] * y[(i, ip)] - x[(jp, j)] * y[(ip, i)];
-                        if i == ip {
-                            v += xxt[(j, jp)];
-                        }
-                        if j == jp {
-                            v += yty[(i, ip)];
-                        }
-                        n[(i + j * k2, col)] += bw * v;
+        xxt += x * x.transpose();
+        yty += y.transpose() * y;
+    }
+    // sum[(j k1 + jp), (i k2 + ip)] = Σ_d x_d[j, jp] y_d[i, ip]
+    let sum: Mat<f64> = xs.as_ref() * ys.as_ref();
+    for jp in 0..k1 {
+        for ip in 0..k2 {
+            let col = ip + jp * k2;
+            for j in 0..k1 {
+                for i in 0..k2 {
+                    let mut v = -sum[(j * k1 + jp, i * k2 + ip)] - sum[(jp * k1 + j, ip * k2 + i)];
+                    if i == ip {
+                        v += xxt[(j, jp)];
                     }
+                    if j == jp {
+                        v += yty[(i, ip)];
+                    }
+                    n[(i + j * k2, col)] += bw * v;
                 }
             }
         }
