@@ -47,6 +47,7 @@ fn main() -> Result<()> {
             bench::run(data.as_deref(), scipy)
         }
         "match-bench" => match_bench::run(&rest),
+        "geodesic-check" => match_bench::geodesic_check(&rest),
         "bench-stage" => {
             let name = rest.first().context("bench-stage NAME [DATA]")?;
             let data = rest

@@ -11,7 +11,7 @@ use cqhb_mesh::TriMesh;
 use faer::Mat;
 
 /// How the distances are computed, for the report.
-pub const DESCRIPTION: &str = "heat method (Crane et al. 2013, t = h², cotangent Laplacian, lumped mass) on MESH_1 from each true vertex";
+pub const DESCRIPTION: &str = "exact polyhedral geodesics on MESH_1 from each true vertex (MMP, Surazhsky et al. 2005, via pygeodesic: `xtask/python/exact_geodesics.py`, cached in `target/match-bench-cache`)";
 
 /// Distances from a set of source vertices of MESH_1 to all its vertices,
 /// scaled by 1/√area.
@@ -39,6 +39,45 @@ impl TruthDistances {
         Ok(Self { column, d })
     }
 
+    /// Exact (MMP) distances from `sources`, read from the cache
+    /// `target/match-bench-cache/FOLDER/NAME.npy` or computed into it by
+    /// `xtask/python/exact_geodesics.py`.
+    pub fn exact(python: &std::path::Path, path: &std::path::Path, folder: &str, basis: &SpectralBasis, sources: &[u32]) -> Result<Self> {
+        let mut unique: Vec<u32> = sources.to_vec();
+        unique.sort_unstable();
+        unique.dedup();
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let dir = cqhb_testdata::workspace_root().join("target/match-bench-cache").join(folder);
+        std::fs::create_dir_all(&dir)?;
+        let list = dir.join(format!("{name}.sources.txt"));
+        let npy = dir.join(format!("{name}.npy"));
+        let text: String = unique.iter().map(|s| format!("{s}\n")).collect();
+        let fresh = std::fs::read_to_string(&list).is_ok_and(|t| t == text) && npy.exists();
+        if !fresh {
+            println!("exact geodesics on {} from {} vertices (once; cached)", path.display(), unique.len());
+            let _ = std::fs::remove_file(&npy);
+            std::fs::write(&list, &text)?;
+            let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
+            let status = std::process::Command::new(python)
+                .arg(&script)
+                .arg(path)
+                .arg(&list)
+                .arg(&npy)
+                .stderr(std::process::Stdio::null())
+                .status()
+                .with_context(|| script.display().to_string())?;
+            anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
+        }
+        let bytes = std::fs::read(&npy).with_context(|| npy.display().to_string())?;
+        let (shape, d) = cqhb_io::npy::decode(&bytes).context("cached distances: not a float64 array")?;
+        let n = basis.n();
+        anyhow::ensure!(shape == [unique.len(), n], "{}: shape {shape:?}, expected [{}, {n}]", npy.display(), unique.len());
+        let scale = 1.0 / basis.laplacian.mass.total().sqrt();
+        let d = Mat::from_fn(n, unique.len(), |v, j| d[j * n + v] * scale);
+        let column = unique.iter().enumerate().map(|(j, &s)| (s, j)).collect();
+        Ok(Self { column, d })
+    }
+
     /// Per truth row `[t, x]`: $d_1(\text{p2p}_{21}(x), t)/\sqrt{A_1}$.
     pub fn errors(&self, p2p_21: &[usize], truth: &[[u32; 2]]) -> Result<Vec<f64>> {
         truth
@@ -53,4 +92,80 @@ impl TruthDistances {
             })
             .collect()
     }
+}
+
+/// How far the heat-method distances are from exact polyhedral ones
+/// (MMP, `xtask/python/exact_geodesics.py`) on one mesh, in units of √area.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Validation {
+    pub mesh: String,
+    pub sources: usize,
+    /// Mean |heat − exact| over all (source, vertex) pairs.
+    pub mean_abs: f64,
+    /// The same over pairs with exact distance ≤ 0.25 (the errors the
+    /// leaderboard's curve shows).
+    pub mean_abs_near: f64,
+    /// Mean |heat − exact| / exact over pairs with exact distance ≥ 0.05.
+    pub mean_relative: f64,
+    /// Largest |heat − exact|.
+    pub max_abs: f64,
+}
+
+/// Compares the heat method with exact distances from `count` spread
+/// sources of `path`'s mesh (the Python venv's `pygeodesic`).
+pub fn validate(python: &std::path::Path, path: &std::path::Path, mesh: &TriMesh, basis: &SpectralBasis, count: usize) -> Result<Validation> {
+    let n = mesh.n_vertices();
+    let sources: Vec<usize> = (0..count).map(|i| i * n / count).collect();
+    let dir = cqhb_testdata::workspace_root().join("target/match-bench-geodesics");
+    std::fs::create_dir_all(&dir)?;
+    let list = dir.join("sources.txt");
+    let out = dir.join("exact.npy");
+    let text: String = sources.iter().map(|s| format!("{s}\n")).collect();
+    std::fs::write(&list, text)?;
+    let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
+    let status = std::process::Command::new(python)
+        .arg(&script)
+        .arg(path)
+        .arg(&list)
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .with_context(|| script.display().to_string())?;
+    anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
+    let bytes = std::fs::read(&out)?;
+    let (shape, exact) = cqhb_io::npy::decode(&bytes).context("exact.npy: not a float64 array")?;
+    anyhow::ensure!(shape == [count, n], "exact.npy has shape {shape:?}, expected [{count}, {n}]");
+    let tf: f64 = std::env::var("TF").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
+    let geo = HeatGeodesics::new(mesh, &basis.laplacian, &HeatParams { time_factor: tf, ..HeatParams::default() })?;
+    let heat = geo.distances(&sources)?;
+    let scale = 1.0 / basis.laplacian.mass.total().sqrt();
+    let (mut sum, mut near, mut near_n, mut rel, mut rel_n, mut max) = (0.0, 0.0, 0usize, 0.0, 0usize, 0.0f64);
+    for s in 0..count {
+        for v in 0..n {
+            let e = exact[s * n + v] * scale;
+            let h = heat[(v, s)] * scale;
+            if !e.is_finite() {
+                continue;
+            }
+            let d = (h - e).abs();
+            sum += d;
+            max = max.max(d);
+            if e <= 0.25 {
+                near += d;
+                near_n += 1;
+            }
+            if e >= 0.05 {
+                rel += d / e;
+                rel_n += 1;
+            }
+        }
+    }
+    Ok(Validation {
+        mesh: path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        sources: count,
+        mean_abs: sum / (count * n) as f64,
+        mean_abs_near: near / near_n.max(1) as f64,
+        mean_relative: rel / rel_n.max(1) as f64,
+        max_abs: max,
+    })
 }

@@ -25,7 +25,7 @@ pub struct Method {
     pub about: &'static str,
     /// Eigenpairs the method uses (its share of the basis time).
     pub k_prime: usize,
-    pub run: fn(&Input<'_>) -> Result<Vec<usize>>,
+    pub run: fn(&Input<'_>, &str) -> Result<Vec<usize>>,
 }
 
 /// The first `k` eigenpairs of `b`.
@@ -44,11 +44,11 @@ fn with_params(input: &Input<'_>, k_prime: usize, params: &MatchParams) -> Resul
     Ok(match_shapes(&b1, &b2, input.landmarks, params)?.p2p_21)
 }
 
-pub fn eq19(input: &Input<'_>) -> Result<Vec<usize>> {
+pub fn eq19(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
     with_params(input, 40, &MatchParams::default())
 }
 
-pub fn laplacian(input: &Input<'_>) -> Result<Vec<usize>> {
+pub fn laplacian(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
     let p = MatchParams {
         method: MatchMethod::Laplacian,
         ..MatchParams::default()
@@ -56,7 +56,7 @@ pub fn laplacian(input: &Input<'_>) -> Result<Vec<usize>> {
     with_params(input, 40, &p)
 }
 
-pub fn coupled_full(input: &Input<'_>) -> Result<Vec<usize>> {
+pub fn coupled_full(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
     let p = MatchParams {
         method: MatchMethod::CoupledFull,
         ..MatchParams::default()
@@ -64,7 +64,7 @@ pub fn coupled_full(input: &Input<'_>) -> Result<Vec<usize>> {
     with_params(input, 40, &p)
 }
 
-pub fn laplacian_zoomout(input: &Input<'_>) -> Result<Vec<usize>> {
+pub fn laplacian_zoomout(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
     let p = MatchParams {
         method: MatchMethod::Laplacian,
         refine: Refine::ZoomOut,
@@ -161,27 +161,40 @@ pub fn anchored_with(input: &Input<'_>, k_final: usize, weight: f64) -> Result<V
     Ok(p2p)
 }
 
+/// `key=value` pairs of a research spec such as `wa:w=3,s=5`.
+fn spec(name: &str, key: &str, default: f64) -> f64 {
+    name.split_once(':')
+        .map(|(_, rest)| rest)
+        .unwrap_or("")
+        .split('/')
+        .filter_map(|kv| kv.split_once('='))
+        .find(|(k, _)| *k == key)
+        .and_then(|(_, v)| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn wa_spec(i: &Input<'_>, name: &str) -> Result<Vec<usize>> {
+    let cfg = WksCfg {
+        k: spec(name, "k", 20.0) as usize,
+        alpha: spec(name, "a", 1e-3),
+        beta: spec(name, "b", 1.0),
+        ..WKS_BASE
+    };
+    wks_anchored_n(
+        i,
+        &cfg,
+        spec(name, "kf", 60.0) as usize,
+        spec(name, "s", 5.0) as usize,
+        spec(name, "w", 3.0),
+        spec(name, "n", 1500.0) as usize,
+    )
+}
+
 pub fn research(name: &str) -> Option<Method> {
-    let run: fn(&Input<'_>) -> Result<Vec<usize>> = match name {
-        "anch-w0" => |i| anchored_with(i, 60, 0.0),
-        "anch-w1" => |i| anchored_with(i, 60, 1.0),
-        "anch-w3" => |i| anchored_with(i, 60, 3.0),
-        "anch-w10" => |i| anchored_with(i, 60, 10.0),
-        "anch-w3-k40" => |i| anchored_with(i, 40, 3.0),
-        "anch-w3-k100" => |i| anchored_with(i, 100, 3.0),
-        "wks" => |i| wks_only(i, &WKS_BASE),
-        "wks-a1e-2" => |i| wks_only(i, &WksCfg { alpha: 1e-2, ..WKS_BASE }),
-        "wks-a1e-1" => |i| wks_only(i, &WksCfg { alpha: 1e-1, ..WKS_BASE }),
-        "wks-b0" => |i| wks_only(i, &WksCfg { beta: 0.0, ..WKS_BASE }),
-        "wks-b10" => |i| wks_only(i, &WksCfg { beta: 10.0, ..WKS_BASE }),
-        "wks-g0" => |i| wks_only(i, &WksCfg { gamma: None, ..WKS_BASE }),
-        "wks-kd60" => |i| wks_only(i, &WksCfg { k_descr: 60, ..WKS_BASE }),
-        "wa-w0-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 0.0),
-        "wa-w0-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 0.0),
-        "wa-w1-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 1.0),
-        "wa-w3-s1" => |i| wks_anchored(i, &WKS_BASE, 60, 1, 3.0),
-        "wa-w3-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 3.0),
-        "wa-w1-s5" => |i| wks_anchored(i, &WKS_BASE, 60, 5, 1.0),
+    let run: fn(&Input<'_>, &str) -> Result<Vec<usize>> = match name.split(':').next()? {
+        "wa" => wa_spec,
+        "grow" => grow_spec,
+        "wks" => |i, _| wks_only(i, &WKS_BASE),
         _ => return None,
     };
     Some(Method {
@@ -302,7 +315,7 @@ pub const WKS_BASE: WksCfg = WksCfg {
     gamma: Some(0.5),
 };
 
-pub fn wks_anchored(input: &Input<'_>, cfg: &WksCfg, k_final: usize, step: usize, weight: f64) -> Result<Vec<usize>> {
+pub fn wks_anchored_n(input: &Input<'_>, cfg: &WksCfg, k_final: usize, step: usize, weight: f64, samples: usize) -> Result<Vec<usize>> {
     use cqhb_apps::fmap::{AnchoredParams, anchored_zoomout};
     let (n1, n2, c0) = wks_fmap(input, cfg)?;
     let l1: Vec<usize> = input.landmarks.iter().map(|p| p[0] as usize).collect();
@@ -316,7 +329,69 @@ pub fn wks_anchored(input: &Input<'_>, cfg: &WksCfg, k_final: usize, step: usize
         f1.as_ref(),
         f2.as_ref(),
         input.landmarks,
-        &AnchoredParams { k_final, step, feature_weight: weight, ..AnchoredParams::default() },
+        &AnchoredParams { k_final, step, feature_weight: weight, samples },
     )?;
+    Ok(p2p)
+}
+
+fn swap(l: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    l.iter().map(|p| [p[1], p[0]]).collect()
+}
+
+fn scale_cols(m: &mut faer::Mat<f64>, s: f64) {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            m[(i, j)] *= s;
+        }
+    }
+}
+
+/// WKS init → anchored ZoomOut both ways → cycle-consistent extra anchors →
+/// anchored ZoomOut again with all anchors as features.
+fn grow_spec(i: &Input<'_>, name: &str) -> Result<Vec<usize>> {
+    use cqhb_apps::fmap::{AnchoredParams, anchored_zoomout};
+    let kf = spec(name, "kf", 60.0) as usize;
+    let w = spec(name, "w", 3.0);
+    let extra = spec(name, "m", 40.0) as usize;
+    let radius = spec(name, "r", 0.02);
+    let w2 = spec(name, "w2", w);
+    let cfg = WksCfg { k: 20, ..WKS_BASE };
+    let ap = AnchoredParams { k_final: kf, step: 5, feature_weight: w, samples: 1500 };
+    let (n1, n2, c12) = wks_fmap(i, &cfg)?;
+    let rev = Input { mesh_1: i.mesh_2, mesh_2: i.mesh_1, basis_1: i.basis_2, basis_2: i.basis_1, landmarks: &swap(i.landmarks) };
+    let (_, _, c21) = wks_fmap(&rev, &cfg)?;
+    let l1: Vec<usize> = i.landmarks.iter().map(|p| p[0] as usize).collect();
+    let l2: Vec<usize> = i.landmarks.iter().map(|p| p[1] as usize).collect();
+    let f1 = landmark_distances(i.mesh_1, i.basis_1, &l1)?;
+    let f2 = landmark_distances(i.mesh_2, i.basis_2, &l2)?;
+    let (p1, p2) = (n1.phi.as_ref().subcols(0, kf), n2.phi.as_ref().subcols(0, kf));
+    let (_, p2p_21) = anchored_zoomout(c12.as_ref(), p1, p2, f1.as_ref(), f2.as_ref(), i.landmarks, &ap)?;
+    let (_, p2p_12) = anchored_zoomout(c21.as_ref(), p2, p1, f2.as_ref(), f1.as_ref(), &swap(i.landmarks), &ap)?;
+    // cycle-consistent vertices of shape 2: y → x = p2p_21(y) → p2p_12(x) near y
+    let pos2 = i.mesh_2.positions();
+    let r = radius * i.basis_2.laplacian.mass.total().sqrt();
+    let consistent: Vec<usize> = (0..i.basis_2.n())
+        .filter(|&y| {
+            let z = p2p_12[p2p_21[y]];
+            let (a, b) = (pos2[y], pos2[z]);
+            ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt() <= r
+        })
+        .collect();
+    let mut anchors = i.landmarks.to_vec();
+    if !consistent.is_empty() {
+        let start = consistent[0];
+        let picked = cqhb_apps::sample::farthest_points(pos2, &consistent, start, extra);
+        anchors.extend(picked.into_iter().map(|y| [p2p_21[y] as u32, y as u32]));
+    }
+    let a1: Vec<usize> = anchors.iter().map(|p| p[0] as usize).collect();
+    let a2: Vec<usize> = anchors.iter().map(|p| p[1] as usize).collect();
+    let mut g1 = landmark_distances(i.mesh_1, i.basis_1, &a1)?;
+    let mut g2 = landmark_distances(i.mesh_2, i.basis_2, &a2)?;
+    // the same total weight as the landmark block: columns scaled by √(L/q)
+    let s = (i.landmarks.len() as f64 / anchors.len() as f64).sqrt();
+    scale_cols(&mut g1, s);
+    scale_cols(&mut g2, s);
+    let ap2 = AnchoredParams { feature_weight: w2, ..ap };
+    let (_, p2p) = anchored_zoomout(c12.as_ref(), p1, p2, g1.as_ref(), g2.as_ref(), i.landmarks, &ap2)?;
     Ok(p2p)
 }

@@ -29,6 +29,10 @@ use cqhb_mesh::TriMesh;
 use methods::{Input, METHODS, Method};
 use pairs::PairSet;
 
+/// Isometric pairs are scored on every this-many-th ground-truth row (1,000
+/// of 5,000); non-isometric pairs on all 900.
+pub const ISO_ROW_STEP: usize = 5;
+
 /// Landmarks given to every matcher by default (the protocol).
 pub const DEFAULT_LANDMARKS: usize = 10;
 
@@ -150,6 +154,8 @@ fn basis_share(s: &Shape, k_prime: usize) -> f64 {
 pub fn run(args: &[String]) -> Result<()> {
     let o = parse(args)?;
     let pairs = pairs::pairs(&o.data, o.set)?;
+    let python = report::venv_python()?
+        .context("the exact geodesics need python3 (a venv with pygeodesic is created in target/pyfm-venv)")?;
     let mut pyfm = if o.pyfm { report::pyfm_worker()? } else { None };
     std::fs::create_dir_all(&o.out).with_context(|| o.out.display().to_string())?;
     let t_all = Instant::now();
@@ -172,14 +178,22 @@ pub fn run(args: &[String]) -> Result<()> {
     let mut distances: Option<((String, String), geodesics::TruthDistances)> = None;
     for (p, pair) in pairs.iter().enumerate() {
         let (s1, s2) = (shape(pair.folder, &pair.name_1)?, shape(pair.folder, &pair.name_2)?);
-        let truth = pairs::truth(&o.data, pair, s1.mesh.n_vertices(), s2.mesh.n_vertices())?;
+        let full_truth = pairs::truth(&o.data, pair, s1.mesh.n_vertices(), s2.mesh.n_vertices())?;
+        let truth = full_truth.clone();
         let key = (pair.folder.to_string(), pair.name_1.clone());
+        // Isometric pairs are scored on every ISO_ROW_STEP-th row: exact
+        // geodesics from all 5,000 rows would cost ~7 min per MESH_1.
+        let truth: Vec<[u32; 2]> = if pair.isometric() {
+            truth.iter().step_by(ISO_ROW_STEP).copied().collect()
+        } else {
+            truth
+        };
         if distances.as_ref().is_none_or(|(k, _)| *k != key) {
             let sources: Vec<u32> = truth.iter().map(|t| t[0]).collect();
-            distances = Some((key, geodesics::TruthDistances::new(&s1.mesh, &s1.basis, &sources)?));
+            distances = Some((key, geodesics::TruthDistances::exact(&python, &s1.path, pair.folder, &s1.basis, &sources)?));
         }
         let dist = &distances.as_ref().map(|d| &d.1).context("distances")?;
-        let landmarks = pairs::landmarks(&truth, o.landmarks);
+        let landmarks = pairs::landmarks(&full_truth, o.landmarks);
         let input = Input {
             mesh_1: &s1.mesh,
             mesh_2: &s2.mesh,
@@ -190,7 +204,7 @@ pub fn run(args: &[String]) -> Result<()> {
         let mut line = format!("[{}/{}] {}:", p + 1, pairs.len(), pair.label());
         for (m, (_, out)) in o.methods.iter().zip(results.iter_mut()) {
             let t = Instant::now();
-            let p2p = (m.run)(&input).with_context(|| format!("{} on {}", m.name, pair.label()))?;
+            let p2p = (m.run)(&input, m.name).with_context(|| format!("{} on {}", m.name, pair.label()))?;
             let seconds =
                 t.elapsed().as_secs_f64() + basis_share(&s1, m.k_prime) + basis_share(&s2, m.k_prime);
             let errors = dist.errors(&p2p, &truth)?;
@@ -255,5 +269,19 @@ pub fn run(args: &[String]) -> Result<()> {
             geodesics: geodesics::DESCRIPTION.to_string(),
         },
     )?;
+    Ok(())
+}
+
+/// `cargo xtask geodesic-check [--data DIR] REL...`: the heat method against
+/// exact distances on the named meshes (relative to the data folder).
+pub fn geodesic_check(args: &[String]) -> Result<()> {
+    let data = crate::resolve_data(None)?;
+    let python = report::venv_python()?.context("no python3: the exact geodesics need it")?;
+    for rel in args {
+        let (folder, name) = rel.rsplit_once('/').context("REL: folder/name")?;
+        let s = load(&data, folder, name)?;
+        let v = geodesics::validate(&python, &s.path, &s.mesh, &s.basis, 20)?;
+        println!("{}", serde_json::to_string(&v)?);
+    }
     Ok(())
 }

@@ -222,7 +222,7 @@ impl Drop for PyfmWorker {
 /// The venv with pyFM (`target/pyfm-venv`), created and filled from
 /// `xtask/python/requirements-pyfm.txt` when absent; `None` (with a
 /// message) when there is no `python3`.
-fn venv_python() -> Result<Option<PathBuf>> {
+pub fn venv_python() -> Result<Option<PathBuf>> {
     let root = cqhb_testdata::workspace_root();
     let venv = root.join("target/pyfm-venv");
     let python = venv.join("bin/python");
