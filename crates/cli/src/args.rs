@@ -365,7 +365,12 @@ pub struct DemoArgs {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 pub enum MethodArg {
-    /// Eq. 19: diagonal map in bases coupled with the correspondences.
+    /// The default: wave-kernel functional map (eq. 18 with descriptor
+    /// commutativity), then ZoomOut anchored at the correspondences by their
+    /// geodesic distances, to --zoomout-k (docs/MATCHING.md).
+    Anchored,
+    /// The paper's eq. 19: diagonal map in bases coupled with the correspondences.
+    #[value(alias = "eq19")]
     Coupled,
     /// Eq. 18: the standard functional map in Laplacian eigenbases, the
     /// correspondences turned into landmark descriptors.
@@ -401,12 +406,13 @@ pub struct MatchArgs {
     #[arg(long)]
     pub sample: Option<usize>,
     /// Functional-map method.
-    #[arg(long, value_enum, default_value = "coupled")]
+    #[arg(long, value_enum, default_value = "anchored")]
     pub method: MethodArg,
     /// Refinement of the point map.
     #[arg(long, value_enum, default_value = "none")]
     pub refine: RefineArg,
-    /// Size of ZoomOut's final map (eigenpairs computed accordingly).
+    /// Size of the final map of ZoomOut and of the anchored method
+    /// (eigenpairs computed accordingly).
     #[arg(long, default_value_t = 60)]
     pub zoomout_k: usize,
     /// Weight of descriptor commutativity in eq. 18 (Laplacian method; pyFM's

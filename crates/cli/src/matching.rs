@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::Result;
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::fmap::off_diagonal_ratio;
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes};
 use cqhb_apps::pipeline::subsample;
 use cqhb_mesh::TriMesh;
 use cqhb_mesh::corr::IndexBase;
@@ -32,7 +32,14 @@ pub fn run(args: MatchArgs) -> Result<()> {
         RefineArg::Icp => Refine::Icp,
         RefineArg::Zoomout => Refine::ZoomOut,
     };
-    if matches!(refine, Refine::ZoomOut) {
+    let anchored = matches!(args.method, MethodArg::Anchored);
+    if anchored && !matches!(refine, Refine::None) {
+        return Err(input_error!(
+            "--refine {:?}: the anchored method refines by itself (use --method laplacian or coupled to refine)",
+            args.refine
+        ));
+    }
+    if matches!(refine, Refine::ZoomOut) || anchored {
         if args.zoomout_k < opts.params.k() {
             return Err(input_error!(
                 "--zoomout-k {} is below --k {}",
@@ -74,6 +81,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
             MethodArg::Coupled => MatchMethod::Coupled,
             MethodArg::Laplacian => MatchMethod::Laplacian,
             MethodArg::CoupledFull => MatchMethod::CoupledFull,
+            MethodArg::Anchored => MatchMethod::Anchored,
         },
         refine,
         k: opts.params.k(),
@@ -89,10 +97,24 @@ pub fn run(args: MatchArgs) -> Result<()> {
         },
         recouple_rounds: args.recouple,
         recouple_points: args.recouple_points,
+        anchored: cqhb_apps::matching::AnchoredMatchParams {
+            zoomout: cqhb_apps::fmap::AnchoredParams {
+                k_final: args.zoomout_k,
+                ..cqhb_apps::matching::AnchoredMatchParams::default().zoomout
+            },
+            ..Default::default()
+        },
         ..MatchParams::default()
     };
     let basis_refs: [&SpectralBasis; 2] = [&bases[0], &bases[1]];
-    let m = match_shapes(basis_refs[0], basis_refs[1], &pairs, &params)?;
+    let m = match_meshes([&m1.1, &m2.1], basis_refs[0], basis_refs[1], &pairs, &params)?;
+    if let Some(c) = &m.coupled
+        && !c.info.converged
+    {
+        eprintln!(
+            "warning: the coupling did not converge (see coupling_converged in match.json); the map is from the last iterate"
+        );
+    }
     let evaluation = match &truth {
         Some(t) => Some(crate::eval::evaluate(&m1.1, &m.p2p_21, t)?),
         None => None,

@@ -24,7 +24,8 @@ pub use from_p2p::fmap_from_p2p;
 pub use p2p::{nearest_neighbors, p2p_from_fmap};
 pub use refine::{IcpParams, ZoomOutParams, icp_refine, zoomout};
 pub use solve::{
-    FmapParams, MAX_DENSE_UNKNOWNS, multiplication_operator, solve_diagonal_fmap, solve_fmap,
+    FmapParams, MAX_DENSE_UNKNOWNS, multiplication_operator, multiplication_operators,
+    solve_diagonal_fmap, solve_fmap,
 };
 
 use faer::MatRef;

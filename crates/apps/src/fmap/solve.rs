@@ -275,3 +275,31 @@ pub fn solve_diagonal_fmap(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat
     }
     Ok(c)
 }
+
+/// [`multiplication_operator`] of every column of `f` ($n\times q$) at
+/// once: one product of the $n\times k(k+1)/2$ matrix of weighted basis
+/// products $m_i\phi_a(i)\phi_b(i)$ ($a \le b$) with $F$, instead of $q$
+/// products of $n\times k$ matrices (each too thin to run at full speed).
+///
+/// # Panics
+/// If the lengths disagree with `phi`'s rows.
+pub fn multiplication_operators(phi: MatRef<'_, f64>, mass: &[f64], f: MatRef<'_, f64>) -> Vec<Mat<f64>> {
+    let (n, k) = (phi.nrows(), phi.ncols());
+    assert!(mass.len() == n && f.nrows() == n);
+    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|a| (a..k).map(move |b| (a, b))).collect();
+    let q = Mat::from_fn(n, pairs.len(), |i, c| {
+        let (a, b) = pairs[c];
+        mass[i] * phi[(i, a)] * phi[(i, b)]
+    });
+    let prod: Mat<f64> = q.transpose() * f;
+    (0..f.ncols())
+        .map(|d| {
+            let mut op = Mat::zeros(k, k);
+            for (c, &(a, b)) in pairs.iter().enumerate() {
+                op[(a, b)] = prod[(c, d)];
+                op[(b, a)] = prod[(c, d)];
+            }
+            op
+        })
+        .collect()
+}

@@ -1,7 +1,12 @@
 //! Functional correspondence between two shapes from a few corresponding
-//! points (the paper's §5.1, Fig. 7): the standard functional map (eq. 18)
-//! in the Laplacian eigenbases, or the diagonal map (eq. 19) in coupled
-//! bases; point-to-point recovery and refinement.
+//! points (the paper's §5.1, Fig. 7): the default anchored matcher
+//! ([`anchored`]), the paper's diagonal map (eq. 19) in coupled bases, the
+//! standard functional map (eq. 18) in the Laplacian eigenbases; point-to-point
+//! recovery and refinement.
+
+mod anchored;
+
+pub use anchored::AnchoredMatchParams;
 
 use std::time::Instant;
 
@@ -21,9 +26,14 @@ use crate::sample::random_subset;
 /// Which bases and which functional-map problem.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum MatchMethod {
+    /// The default ([`anchored`]): wave-kernel descriptors, eq. 18 with
+    /// descriptor commutativity in the unit-area eigenbases, then ZoomOut
+    /// anchored at the correspondences by their geodesic distances. Needs
+    /// the meshes: [`match_meshes`].
+    #[default]
+    Anchored,
     /// The paper's: couple the bases with the correspondences, then eq. 19
     /// (diagonal $C$) in the coupled bases.
-    #[default]
     Coupled,
     /// The standard functional map (Ovsjanikov et al. 2012): eq. 18 in the
     /// first $k$ Laplacian eigenfunctions with Laplacian commutativity.
@@ -50,7 +60,7 @@ pub enum Refine {
 /// Parameters of [`match_shapes`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MatchParams {
-    /// Default [`MatchMethod::Coupled`].
+    /// Default [`MatchMethod::Anchored`].
     pub method: MatchMethod,
     /// Default [`Refine::None`].
     pub refine: Refine,
@@ -86,6 +96,9 @@ pub struct MatchParams {
     pub recouple_rounds: usize,
     /// Correspondences per re-coupling round. Default 50.
     pub recouple_points: usize,
+    /// The anchored matcher's parameters (its $k_{\text{final}}$ needs that
+    /// many eigenpairs).
+    pub anchored: AnchoredMatchParams,
 }
 
 impl Default for MatchParams {
@@ -107,6 +120,7 @@ impl Default for MatchParams {
             },
             recouple_rounds: 0,
             recouple_points: 50,
+            anchored: AnchoredMatchParams::default(),
         }
     }
 }
@@ -167,27 +181,61 @@ fn landmark_coefficients(
     (coefficients, f)
 }
 
-/// Matches shape 2 to shape 1 from `pairs` (`[vertex of 1, vertex of 2]`):
-/// returns `p2p_21` and `fmap_12`.
+/// Matches mesh 2 to mesh 1 from `pairs` (`[vertex of 1, vertex of 2]`)
+/// with any [`MatchMethod`]: returns `p2p_21` and `fmap_12`. The meshes
+/// must be those of `b1`, `b2` (the anchored matcher measures geodesic
+/// distances on them); the other methods are [`match_shapes`].
 ///
-/// The correspondences are used twice, as the paper does: to couple the
-/// bases (coupled method only) and as landmark descriptors (heat kernels
-/// around each point at [`MatchParams::landmark_scales`] scales; the times
-/// are taken from shape 1's spectrum and used on both shapes, so the
-/// descriptors stay comparable across scale only for shapes of similar
-/// size — normalize the meshes' areas first otherwise).
+/// For [`MatchMethod::Anchored`] the maps are in the unit-area eigenbases
+/// $\Phi\sqrt A$ (`initial_fmap_12` $k\times k$, `fmap_12`
+/// $k_{\text{final}}\times k_{\text{final}}$) and `params.refine` must be
+/// [`Refine::None`] (the method is its own refinement).
 ///
 /// # Errors
-/// [`AppsError::InvalidParameter`] when $k$ exceeds the eigenpairs
-/// available (or ZoomOut's `k_final` does), errors of the coupling and of
-/// the functional-map solve.
-pub fn match_shapes(
+/// As [`match_shapes`], and [`AppsError::InvalidParameter`] when the
+/// eigenpairs are fewer than `params.anchored.zoomout.k_final` or a mesh
+/// does not match its basis.
+pub fn match_meshes(
+    meshes: [&cqhb_mesh::TriMesh; 2],
     b1: &SpectralBasis,
     b2: &SpectralBasis,
     pairs: &[[u32; 2]],
     params: &MatchParams,
 ) -> Result<Match, AppsError> {
-    let k = params.k;
+    if params.method != MatchMethod::Anchored {
+        return match_shapes(b1, b2, pairs, params);
+    }
+    check_inputs(b1, b2, pairs, params.k)?;
+    if params.refine != Refine::None {
+        return Err(AppsError::InvalidParameter {
+            name: "refine",
+            reason: "the anchored method refines by itself; use Refine::None".into(),
+        });
+    }
+    let t = Instant::now();
+    let (initial, _, fmap_12, p2p_21) =
+        anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
+    Ok(Match {
+        p2p_21,
+        fmap_12,
+        initial_fmap_12: initial,
+        coupled: None,
+        icp_iterations: 0,
+        recouple_rounds: 0,
+        seconds: MatchSeconds {
+            couple: 0.0,
+            fmap: 0.0,
+            refine: t.elapsed().as_secs_f64(),
+        },
+    })
+}
+
+fn check_inputs(
+    b1: &SpectralBasis,
+    b2: &SpectralBasis,
+    pairs: &[[u32; 2]],
+    k: usize,
+) -> Result<(), AppsError> {
     if k == 0 || k > b1.k_prime() || k > b2.k_prime() {
         return Err(AppsError::InvalidParameter {
             name: "k",
@@ -212,6 +260,44 @@ pub fn match_shapes(
                 n_vertices: basis.n(),
             });
         }
+    }
+    if pairs.is_empty() {
+        return Err(AppsError::InvalidParameter {
+            name: "pairs",
+            reason: "no correspondences".into(),
+        });
+    }
+    Ok(())
+}
+
+/// Matches shape 2 to shape 1 from `pairs` (`[vertex of 1, vertex of 2]`)
+/// with a method that needs only the eigenbases: returns `p2p_21` and
+/// `fmap_12`.
+///
+/// The correspondences are used twice, as the paper does: to couple the
+/// bases (coupled method only) and as landmark descriptors (heat kernels
+/// around each point at [`MatchParams::landmark_scales`] scales; the times
+/// are taken from shape 1's spectrum and used on both shapes, so the
+/// descriptors stay comparable across scale only for shapes of similar
+/// size — normalize the meshes' areas first otherwise).
+///
+/// # Errors
+/// [`AppsError::InvalidParameter`] when $k$ exceeds the eigenpairs
+/// available (or ZoomOut's `k_final` does), errors of the coupling and of
+/// the functional-map solve.
+pub fn match_shapes(
+    b1: &SpectralBasis,
+    b2: &SpectralBasis,
+    pairs: &[[u32; 2]],
+    params: &MatchParams,
+) -> Result<Match, AppsError> {
+    let k = params.k;
+    check_inputs(b1, b2, pairs, k)?;
+    if params.method == MatchMethod::Anchored {
+        return Err(AppsError::InvalidParameter {
+            name: "method",
+            reason: "the anchored method needs the meshes: use match_meshes".into(),
+        });
     }
     let all_times = hks_default_times(b1.values(), params.landmark_scales + 2);
     let times = &all_times[1..all_times.len() - 1];
@@ -238,7 +324,7 @@ pub fn match_shapes(
                     true,
                 )?)
             }
-            MatchMethod::Laplacian => None,
+            MatchMethod::Laplacian | MatchMethod::Anchored => None,
         };
         couple_seconds += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
@@ -250,7 +336,7 @@ pub fn match_shapes(
         let (b, f2) = landmark_coefficients(b2, phi_2, &p2, times);
         let c = match params.method {
             MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
-            MatchMethod::Laplacian | MatchMethod::CoupledFull => {
+            MatchMethod::Laplacian | MatchMethod::CoupledFull | MatchMethod::Anchored => {
                 let ops = if params.fmap.descriptor_commutativity > 0.0 {
                     let (m1, m2) = (b1.laplacian.mass.lumped(), b2.laplacian.mass.lumped());
                     (0..f1.ncols())

@@ -1,0 +1,206 @@
+//! The default matcher ([`MatchMethod::Anchored`](super::MatchMethod)): a
+//! functional map from wave-kernel descriptors, refined by ZoomOut anchored
+//! at the landmarks.
+//!
+//! 1. Both shapes are normalized to unit area ($\Phi\sqrt A$, $\lambda A$,
+//!    $D/A$) so that spectra, descriptors and embeddings compare across
+//!    shapes of different size.
+//! 2. Descriptors (pyFM's choice): wave kernel signatures and wave kernels
+//!    around each landmark ([`crate::descriptors::wave_energies`]), every
+//!    [`AnchoredMatchParams::descriptor_step`]-th energy, each normalized to
+//!    unit $D$-norm.
+//! 3. `fmap_12` ($k\times k$) by eq. 18 with descriptor commutativity and
+//!    the resolvent Laplacian mask ([`crate::fmap::solve_fmap`]).
+//! 4. [`crate::fmap::anchored_zoomout`] to $k_{\text{final}}$, with the
+//!    geodesic distances from the landmarks (÷ √area, heat method) as the
+//!    feature block and the landmarks as hard constraints.
+//!
+//! Why: on non-isometric pairs ZoomOut alone drifts (its nearest
+//! neighbours in a growing spectral embedding pick symmetric or
+//! similar-looking parts), and the landmarks, used only as descriptors,
+//! no longer constrain the map once the basis grows. Distances from
+//! corresponding landmarks are functions that correspond on *any* pair,
+//! isometric or not, up to the metric distortion; appended to the
+//! embedding they keep every nearest-neighbour query near the right part.
+
+use faer::{Mat, MatRef};
+
+use crate::descriptors::{landmark_wave_kernels, wave_energies, wave_kernel_signature};
+use crate::error::AppsError;
+use crate::fmap::{
+    AnchoredParams, FmapParams, anchored_zoomout, multiplication_operators, p2p_from_fmap,
+    solve_fmap,
+};
+use crate::geodesic::{HeatGeodesics, HeatParams};
+use crate::pipeline::basis::SpectralBasis;
+
+/// Parameters of the anchored matcher.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnchoredMatchParams {
+    /// Wave-kernel energies (pyFM's `n_descr`). Default 100.
+    pub energies: usize,
+    /// Keep every this-many-th energy (pyFM's `subsample_step`). Default 2.
+    pub descriptor_step: usize,
+    /// Eq. 18's weights. Default: Laplacian commutativity $10^{-3}$ with the
+    /// resolvent mask ($\gamma = 0.5$), descriptor commutativity 1.
+    pub fmap: FmapParams,
+    /// The refinement. Default: to $k_{\text{final}} = 60$ in steps of 5,
+    /// 1,500 samples, feature weight 3.
+    pub zoomout: AnchoredParams,
+}
+
+impl Default for AnchoredMatchParams {
+    fn default() -> Self {
+        Self {
+            energies: 100,
+            descriptor_step: 2,
+            fmap: FmapParams {
+                laplacian_commutativity: 1e-3,
+                descriptor_commutativity: 1.0,
+                resolvent_gamma: Some(0.5),
+            },
+            zoomout: AnchoredParams {
+                k_final: 60,
+                step: 5,
+                samples: 1500,
+                feature_weight: 3.0,
+            },
+        }
+    }
+}
+
+/// A shape at unit area: $\Phi\sqrt A$ ($D/A$-orthonormal), $\lambda A$, $D/A$.
+struct UnitArea {
+    phi: Mat<f64>,
+    evals: Vec<f64>,
+    mass: Vec<f64>,
+}
+
+fn unit_area(b: &SpectralBasis) -> UnitArea {
+    let a = b.laplacian.mass.total();
+    let s = a.sqrt();
+    UnitArea {
+        phi: Mat::from_fn(b.n(), b.k_prime(), |i, j| s * b.vectors()[(i, j)]),
+        evals: b.values().iter().map(|l| l * a).collect(),
+        mass: b.laplacian.mass.lumped().iter().map(|m| m / a).collect(),
+    }
+}
+
+/// Wave kernel signatures and landmark wave kernels, each column of unit
+/// $D/A$-norm.
+fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> Mat<f64> {
+    let (e, sigma) = wave_energies(&s.evals, p.energies);
+    let e: Vec<f64> = e.into_iter().step_by(p.descriptor_step.max(1)).collect();
+    let w = wave_kernel_signature(&s.evals, s.phi.as_ref(), &e, sigma);
+    let l = landmark_wave_kernels(&s.evals, s.phi.as_ref(), landmarks, &e, sigma);
+    let mut f = Mat::from_fn(w.nrows(), w.ncols() + l.ncols(), |i, j| {
+        if j < w.ncols() {
+            w[(i, j)]
+        } else {
+            l[(i, j - w.ncols())]
+        }
+    });
+    for j in 0..f.ncols() {
+        let n: f64 = (0..f.nrows())
+            .map(|i| f[(i, j)].powi(2) * s.mass[i])
+            .sum::<f64>()
+            .sqrt();
+        if n > 0.0 {
+            for i in 0..f.nrows() {
+                f[(i, j)] /= n;
+            }
+        }
+    }
+    f
+}
+
+/// Geodesic distances ÷ √area from each landmark (heat method), $n\times l$.
+fn landmark_distances(
+    mesh: &cqhb_mesh::TriMesh,
+    b: &SpectralBasis,
+    points: &[usize],
+) -> Result<Mat<f64>, AppsError> {
+    let geo = HeatGeodesics::new(mesh, &b.laplacian, &HeatParams::default())?;
+    let mut d = geo.distances(points)?;
+    let s = 1.0 / b.laplacian.mass.total().sqrt();
+    for j in 0..d.ncols() {
+        for i in 0..d.nrows() {
+            d[(i, j)] *= s;
+        }
+    }
+    Ok(d)
+}
+
+/// What [`anchored_match`] returns: (initial $k\times k$ `fmap_12`, its
+/// point map, final `fmap_12`, final `p2p_21`), the maps in the unit-area
+/// eigenbases.
+pub(super) type Anchored = (Mat<f64>, Vec<usize>, Mat<f64>, Vec<usize>);
+
+/// The anchored matcher on two shapes with their meshes (for the landmark
+/// distances) and `k` (the initial map's size).
+pub(super) fn anchored_match(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    pairs: &[[u32; 2]],
+    k: usize,
+    p: &AnchoredMatchParams,
+) -> Result<Anchored, AppsError> {
+    let kf = p.zoomout.k_final;
+    if kf < k || kf > bases[0].k_prime() || kf > bases[1].k_prime() {
+        return Err(AppsError::InvalidParameter {
+            name: "zoomout.k_final",
+            reason: format!(
+                "{kf}: between k = {k} and the eigenpairs computed ({} and {})",
+                bases[0].k_prime(),
+                bases[1].k_prime()
+            ),
+        });
+    }
+    for (m, b) in meshes.iter().zip(&bases) {
+        if m.n_vertices() != b.n() {
+            return Err(AppsError::InvalidParameter {
+                name: "meshes",
+                reason: format!("a mesh has {} vertices, its basis {}", m.n_vertices(), b.n()),
+            });
+        }
+    }
+    let (s1, s2) = (unit_area(bases[0]), unit_area(bases[1]));
+    let l1: Vec<usize> = pairs.iter().map(|q| q[0] as usize).collect();
+    let l2: Vec<usize> = pairs.iter().map(|q| q[1] as usize).collect();
+    let (f1, f2) = (descriptors(&s1, &l1, p), descriptors(&s2, &l2, p));
+    let (p1, p2) = (s1.phi.as_ref().subcols(0, k), s2.phi.as_ref().subcols(0, k));
+    let project = |phi: MatRef<'_, f64>, m: &[f64], f: &Mat<f64>| -> Mat<f64> {
+        let df = Mat::from_fn(f.nrows(), f.ncols(), |i, j| m[i] * f[(i, j)]);
+        phi.transpose() * df.as_ref()
+    };
+    let (a, b) = (project(p1, &s1.mass, &f1), project(p2, &s2.mass, &f2));
+    let ops: Vec<(Mat<f64>, Mat<f64>)> = if p.fmap.descriptor_commutativity > 0.0 {
+        multiplication_operators(p1, &s1.mass, f1.as_ref())
+            .into_iter()
+            .zip(multiplication_operators(p2, &s2.mass, f2.as_ref()))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let c0 = solve_fmap(
+        a.as_ref(),
+        b.as_ref(),
+        &s1.evals[..k],
+        &s2.evals[..k],
+        &ops,
+        &p.fmap,
+    )?;
+    let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
+    let g1 = landmark_distances(meshes[0], bases[0], &l1)?;
+    let g2 = landmark_distances(meshes[1], bases[1], &l2)?;
+    let (c, p2p) = anchored_zoomout(
+        c0.as_ref(),
+        s1.phi.as_ref().subcols(0, kf),
+        s2.phi.as_ref().subcols(0, kf),
+        g1.as_ref(),
+        g2.as_ref(),
+        pairs,
+        &p.zoomout,
+    )?;
+    Ok((c0, p2p0, c, p2p))
+}
