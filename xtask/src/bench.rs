@@ -14,7 +14,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use cqhb_apps::matching::{MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
 use cqhb_apps::{BasisParams, Correspondence, SpectralBasis, couple_bases};
 use cqhb_joint::CoupleParams;
 use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
@@ -165,6 +165,7 @@ pub fn stage(name: &str, data: &Path) -> Result<()> {
                 .filter_map(|v| all.iter().find(|p| p[0] as usize == *v).copied())
                 .collect();
             let params = MatchParams {
+                method: MatchMethod::Coupled,
                 refine: Refine::ZoomOut,
                 ..MatchParams::default()
             };

@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use cqhb_apps::matching::{MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
 use cqhb_apps::sample::farthest_points;
 use cqhb_apps::{BasisParams, SpectralBasis};
 use cqhb_mesh::TriMesh;
@@ -52,6 +52,7 @@ fn bench(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(8));
     let params = MatchParams {
+        method: MatchMethod::Coupled,
         refine: Refine::ZoomOut,
         ..MatchParams::default()
     };

@@ -10,7 +10,7 @@ use cqhb_apps::fmap::{
     FmapParams, multiplication_operator, nearest_neighbors, solve_diagonal_fmap, solve_fmap,
 };
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes, match_shapes};
 use cqhb_apps::sample::farthest_points;
 use cqhb_apps::{BasisParams, SpectralBasis};
 use cqhb_mesh::TriMesh;
@@ -261,6 +261,17 @@ fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
             );
         }
     }
+    // The default (anchored) matcher, which needs the meshes.
+    let m = match_meshes([&m1, &m2], &b1, &b2, &pairs, &MatchParams::default()).unwrap();
+    let errors = geodesic_errors(&geo, area, &m.p2p_21, &truth).unwrap();
+    assert!(mean(&errors) < 0.01, "anchored: {}", mean(&errors));
+    // … and refuses a refinement on top, or being called without them.
+    let icp = MatchParams {
+        refine: Refine::Icp,
+        ..MatchParams::default()
+    };
+    assert!(match_meshes([&m1, &m2], &b1, &b2, &pairs, &icp).is_err());
+    assert!(match_shapes(&b1, &b2, &pairs, &MatchParams::default()).is_err());
 }
 
 #[test]

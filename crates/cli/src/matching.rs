@@ -107,7 +107,13 @@ pub fn run(args: MatchArgs) -> Result<()> {
         ..MatchParams::default()
     };
     let basis_refs: [&SpectralBasis; 2] = [&bases[0], &bases[1]];
-    let m = match_meshes([&m1.1, &m2.1], basis_refs[0], basis_refs[1], &pairs, &params)?;
+    let m = match_meshes(
+        [&m1.1, &m2.1],
+        basis_refs[0],
+        basis_refs[1],
+        &pairs,
+        &params,
+    )?;
     if let Some(c) = &m.coupled
         && !c.info.converged
     {

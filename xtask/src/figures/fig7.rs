@@ -11,7 +11,7 @@ use anyhow::Result;
 use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
 use cqhb_apps::fmap::{FmapParams, ZoomOutParams};
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes};
 use cqhb_mesh::corr::pairs_from_lists;
 use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
@@ -23,7 +23,7 @@ use super::{Figure, Options};
 use cqhb_apps::pipeline::subsample;
 
 /// (label, method, refine, descriptor commutativity)
-const METHODS: [(&str, MatchMethod, Refine, f64); 5] = [
+const METHODS: [(&str, MatchMethod, Refine, f64); 6] = [
     (
         "coupled, eq. 19 (paper)",
         MatchMethod::Coupled,
@@ -52,6 +52,12 @@ const METHODS: [(&str, MatchMethod, Refine, f64); 5] = [
         "Laplacian + dcomm + ZoomOut",
         MatchMethod::Laplacian,
         Refine::ZoomOut,
+        1.0,
+    ),
+    (
+        "anchored (cqhb match default)",
+        MatchMethod::Anchored,
+        Refine::None,
         1.0,
     ),
 ];
@@ -93,7 +99,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
                 },
                 ..MatchParams::default()
             };
-            let r = match_shapes(&m.basis, &g.basis, &given, &params)?;
+            let r = match_meshes([&m.mesh, &g.mesh], &m.basis, &g.basis, &given, &params)?;
             let e = geodesic_errors(&geo, area, &r.p2p_21, &truth)?;
             for (c, f) in curves[i].iter_mut().zip(cumulative_curve(&e, &t)) {
                 *c += f / pairs.len() as f64;
@@ -140,11 +146,12 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             )
         })
         .collect();
-    let (paper, old, modern, full) = (
+    let (paper, old, modern, full, anchored) = (
         avg(&means[0]),
         avg(&means[1]),
         avg(&means[2]),
         avg(&means[3]),
+        avg(&means[5]),
     );
     Ok(Figure {
         number: 7,
@@ -155,7 +162,12 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         numbers: serde_json::Value::Object(numbers),
         paper: "visual (MSER regions, k = 20): coupled better than Laplacian".into(),
         claim: format!(
-            "Holds against the paper's baseline (mean error {paper:.3} coupled vs {old:.3} Laplacian), not against today's regularizers (Laplacian + descriptor commutativity {modern:.3}); coupled bases with the full eq. 18 are best ({full:.3})."
+            "Holds against the paper's baseline (mean error {paper:.3} coupled vs {old:.3} Laplacian), not against today's regularizers (Laplacian + descriptor commutativity {modern:.3}); coupled bases with the full eq. 18 give {full:.3}; cqhb match's default, the anchored matcher (no coupled bases; docs/MATCHING.md), {}",
+            if anchored < full.min(modern) {
+                format!("is best ({anchored:.3}).")
+            } else {
+                format!("is not better ({anchored:.3}).")
+            }
         ),
     })
 }

@@ -22,39 +22,37 @@ pub struct TruthDistances {
 }
 
 impl TruthDistances {
-    pub fn new(mesh: &TriMesh, basis: &SpectralBasis, sources: &[u32]) -> Result<Self> {
-        let mut unique: Vec<u32> = sources.to_vec();
-        unique.sort_unstable();
-        unique.dedup();
-        let geo = HeatGeodesics::new(mesh, &basis.laplacian, &HeatParams::default())?;
-        let src: Vec<usize> = unique.iter().map(|&s| s as usize).collect();
-        let mut d = geo.distances(&src)?;
-        let scale = 1.0 / basis.laplacian.mass.total().sqrt();
-        for j in 0..d.ncols() {
-            for i in 0..d.nrows() {
-                d[(i, j)] *= scale;
-            }
-        }
-        let column = unique.iter().enumerate().map(|(j, &s)| (s, j)).collect();
-        Ok(Self { column, d })
-    }
-
     /// Exact (MMP) distances from `sources`, read from the cache
     /// `target/match-bench-cache/FOLDER/NAME.npy` or computed into it by
     /// `xtask/python/exact_geodesics.py`.
-    pub fn exact(python: &std::path::Path, path: &std::path::Path, folder: &str, basis: &SpectralBasis, sources: &[u32]) -> Result<Self> {
+    pub fn exact(
+        python: &std::path::Path,
+        path: &std::path::Path,
+        folder: &str,
+        basis: &SpectralBasis,
+        sources: &[u32],
+    ) -> Result<Self> {
         let mut unique: Vec<u32> = sources.to_vec();
         unique.sort_unstable();
         unique.dedup();
-        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let dir = cqhb_testdata::workspace_root().join("target/match-bench-cache").join(folder);
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let dir = cqhb_testdata::workspace_root()
+            .join("target/match-bench-cache")
+            .join(folder);
         std::fs::create_dir_all(&dir)?;
         let list = dir.join(format!("{name}.sources.txt"));
         let npy = dir.join(format!("{name}.npy"));
         let text: String = unique.iter().map(|s| format!("{s}\n")).collect();
         let fresh = std::fs::read_to_string(&list).is_ok_and(|t| t == text) && npy.exists();
         if !fresh {
-            println!("exact geodesics on {} from {} vertices (once; cached)", path.display(), unique.len());
+            println!(
+                "exact geodesics on {} from {} vertices (once; cached)",
+                path.display(),
+                unique.len()
+            );
             let _ = std::fs::remove_file(&npy);
             std::fs::write(&list, &text)?;
             let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
@@ -69,9 +67,15 @@ impl TruthDistances {
             anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
         }
         let bytes = std::fs::read(&npy).with_context(|| npy.display().to_string())?;
-        let (shape, d) = cqhb_io::npy::decode(&bytes).context("cached distances: not a float64 array")?;
+        let (shape, d) =
+            cqhb_io::npy::decode(&bytes).context("cached distances: not a float64 array")?;
         let n = basis.n();
-        anyhow::ensure!(shape == [unique.len(), n], "{}: shape {shape:?}, expected [{}, {n}]", npy.display(), unique.len());
+        anyhow::ensure!(
+            shape == [unique.len(), n],
+            "{}: shape {shape:?}, expected [{}, {n}]",
+            npy.display(),
+            unique.len()
+        );
         let scale = 1.0 / basis.laplacian.mass.total().sqrt();
         let d = Mat::from_fn(n, unique.len(), |v, j| d[j * n + v] * scale);
         let column = unique.iter().enumerate().map(|(j, &s)| (s, j)).collect();
@@ -83,7 +87,10 @@ impl TruthDistances {
         truth
             .iter()
             .map(|&[t, x]| {
-                let col = *self.column.get(&t).context("truth vertex without distances")?;
+                let col = *self
+                    .column
+                    .get(&t)
+                    .context("truth vertex without distances")?;
                 let v = *p2p_21
                     .get(x as usize)
                     .with_context(|| format!("p2p_21 has no entry for vertex {x}"))?;
@@ -113,7 +120,13 @@ pub struct Validation {
 
 /// Compares the heat method with exact distances from `count` spread
 /// sources of `path`'s mesh (the Python venv's `pygeodesic`).
-pub fn validate(python: &std::path::Path, path: &std::path::Path, mesh: &TriMesh, basis: &SpectralBasis, count: usize) -> Result<Validation> {
+pub fn validate(
+    python: &std::path::Path,
+    path: &std::path::Path,
+    mesh: &TriMesh,
+    basis: &SpectralBasis,
+    count: usize,
+) -> Result<Validation> {
     let n = mesh.n_vertices();
     let sources: Vec<usize> = (0..count).map(|i| i * n / count).collect();
     let dir = cqhb_testdata::workspace_root().join("target/match-bench-geodesics");
@@ -134,12 +147,15 @@ pub fn validate(python: &std::path::Path, path: &std::path::Path, mesh: &TriMesh
     anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
     let bytes = std::fs::read(&out)?;
     let (shape, exact) = cqhb_io::npy::decode(&bytes).context("exact.npy: not a float64 array")?;
-    anyhow::ensure!(shape == [count, n], "exact.npy has shape {shape:?}, expected [{count}, {n}]");
-    let tf: f64 = std::env::var("TF").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
-    let geo = HeatGeodesics::new(mesh, &basis.laplacian, &HeatParams { time_factor: tf, ..HeatParams::default() })?;
+    anyhow::ensure!(
+        shape == [count, n],
+        "exact.npy has shape {shape:?}, expected [{count}, {n}]"
+    );
+    let geo = HeatGeodesics::new(mesh, &basis.laplacian, &HeatParams::default())?;
     let heat = geo.distances(&sources)?;
     let scale = 1.0 / basis.laplacian.mass.total().sqrt();
-    let (mut sum, mut near, mut near_n, mut rel, mut rel_n, mut max) = (0.0, 0.0, 0usize, 0.0, 0usize, 0.0f64);
+    let (mut sum, mut near, mut near_n, mut rel, mut rel_n, mut max) =
+        (0.0, 0.0, 0usize, 0.0, 0usize, 0.0f64);
     for s in 0..count {
         for v in 0..n {
             let e = exact[s * n + v] * scale;
@@ -161,7 +177,10 @@ pub fn validate(python: &std::path::Path, path: &std::path::Path, mesh: &TriMesh
         }
     }
     Ok(Validation {
-        mesh: path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        mesh: path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         sources: count,
         mean_abs: sum / (count * n) as f64,
         mean_abs_near: near / near_n.max(1) as f64,

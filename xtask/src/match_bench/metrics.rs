@@ -37,11 +37,8 @@ pub fn summarize(errors: &[f64]) -> Summary {
     let gross = sorted.iter().filter(|e| **e > GROSS).count() as f64 / n.max(1) as f64;
     let curve = curve(&sorted);
     // trapezoid over the evenly spaced thresholds, normalized to [0, 1]
-    let auc = curve
-        .windows(2)
-        .map(|w| 0.5 * (w[0] + w[1]))
-        .sum::<f64>()
-        / (CURVE_POINTS - 1) as f64;
+    let auc =
+        curve.windows(2).map(|w| 0.5 * (w[0] + w[1])).sum::<f64>() / (CURVE_POINTS - 1) as f64;
     Summary {
         rows: n,
         mean,

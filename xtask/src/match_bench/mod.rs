@@ -48,11 +48,21 @@ struct Options {
 }
 
 fn parse(args: &[String]) -> Result<Options> {
-    let (mut data, mut set, mut landmarks, mut pyfm, mut names, mut out) =
-        (None::<PathBuf>, PairSet::All, DEFAULT_LANDMARKS, false, None::<String>, None::<PathBuf>);
+    let (mut data, mut set, mut landmarks, mut pyfm, mut names, mut out) = (
+        None::<PathBuf>,
+        PairSet::All,
+        DEFAULT_LANDMARKS,
+        false,
+        None::<String>,
+        None::<PathBuf>,
+    );
     let mut it = args.iter();
     while let Some(a) = it.next() {
-        let mut value = |what: &str| it.next().with_context(|| format!("{a} needs {what}")).cloned();
+        let mut value = |what: &str| {
+            it.next()
+                .with_context(|| format!("{a} needs {what}"))
+                .cloned()
+        };
         match a.as_str() {
             "--data" => data = Some(value("a folder")?.into()),
             "--out" => out = Some(value("a folder")?.into()),
@@ -79,7 +89,10 @@ fn parse(args: &[String]) -> Result<Options> {
             .map(|n| {
                 methods::find(n.trim()).with_context(|| {
                     let known: Vec<&str> = METHODS.iter().map(|m| m.name).collect();
-                    format!("--methods: unknown method {n:?} (known: {})", known.join(", "))
+                    format!(
+                        "--methods: unknown method {n:?} (known: {})",
+                        known.join(", ")
+                    )
                 })
             })
             .collect::<Result<_>>()?,
@@ -154,8 +167,9 @@ fn basis_share(s: &Shape, k_prime: usize) -> f64 {
 pub fn run(args: &[String]) -> Result<()> {
     let o = parse(args)?;
     let pairs = pairs::pairs(&o.data, o.set)?;
-    let python = report::venv_python()?
-        .context("the exact geodesics need python3 (a venv with pygeodesic is created in target/pyfm-venv)")?;
+    let python = report::venv_python()?.context(
+        "the exact geodesics need python3 (a venv with pygeodesic is created in target/pyfm-venv)",
+    )?;
     let mut pyfm = if o.pyfm { report::pyfm_worker()? } else { None };
     std::fs::create_dir_all(&o.out).with_context(|| o.out.display().to_string())?;
     let t_all = Instant::now();
@@ -177,7 +191,10 @@ pub fn run(args: &[String]) -> Result<()> {
     let mut pyfm_results: Vec<(String, Vec<PairResult>)> = Vec::new();
     let mut distances: Option<((String, String), geodesics::TruthDistances)> = None;
     for (p, pair) in pairs.iter().enumerate() {
-        let (s1, s2) = (shape(pair.folder, &pair.name_1)?, shape(pair.folder, &pair.name_2)?);
+        let (s1, s2) = (
+            shape(pair.folder, &pair.name_1)?,
+            shape(pair.folder, &pair.name_2)?,
+        );
         let full_truth = pairs::truth(&o.data, pair, s1.mesh.n_vertices(), s2.mesh.n_vertices())?;
         let truth = full_truth.clone();
         let key = (pair.folder.to_string(), pair.name_1.clone());
@@ -190,7 +207,16 @@ pub fn run(args: &[String]) -> Result<()> {
         };
         if distances.as_ref().is_none_or(|(k, _)| *k != key) {
             let sources: Vec<u32> = truth.iter().map(|t| t[0]).collect();
-            distances = Some((key, geodesics::TruthDistances::exact(&python, &s1.path, pair.folder, &s1.basis, &sources)?));
+            distances = Some((
+                key,
+                geodesics::TruthDistances::exact(
+                    &python,
+                    &s1.path,
+                    pair.folder,
+                    &s1.basis,
+                    &sources,
+                )?,
+            ));
         }
         let dist = &distances.as_ref().map(|d| &d.1).context("distances")?;
         let landmarks = pairs::landmarks(&full_truth, o.landmarks);
@@ -204,9 +230,11 @@ pub fn run(args: &[String]) -> Result<()> {
         let mut line = format!("[{}/{}] {}:", p + 1, pairs.len(), pair.label());
         for (m, (_, out)) in o.methods.iter().zip(results.iter_mut()) {
             let t = Instant::now();
-            let p2p = (m.run)(&input, m.name).with_context(|| format!("{} on {}", m.name, pair.label()))?;
-            let seconds =
-                t.elapsed().as_secs_f64() + basis_share(&s1, m.k_prime) + basis_share(&s2, m.k_prime);
+            let p2p = (m.run)(&input, m.name)
+                .with_context(|| format!("{} on {}", m.name, pair.label()))?;
+            let seconds = t.elapsed().as_secs_f64()
+                + basis_share(&s1, m.k_prime)
+                + basis_share(&s2, m.k_prime);
             let errors = dist.errors(&p2p, &truth)?;
             let summary = metrics::summarize(&errors);
             line += &format!(" {} {:.4}", m.name, summary.mean);
@@ -242,6 +270,21 @@ pub fn run(args: &[String]) -> Result<()> {
         }
         println!("{line}");
     }
+    // How far `cqhb eval`'s heat-method distances are from the exact ones
+    // used here, on the first MESH_1 of each set.
+    let mut heat = Vec::new();
+    for pair in [
+        pairs.iter().find(|p| !p.isometric()),
+        pairs.iter().find(|p| p.isometric()),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        let s = shape(pair.folder, &pair.name_1)?;
+        heat.push(geodesics::validate(
+            &python, &s.path, &s.mesh, &s.basis, 20,
+        )?);
+    }
     let mut rows: Vec<report::Row> = Vec::new();
     for (m, (name, r)) in o.methods.iter().zip(results) {
         rows.push(report::Row {
@@ -267,6 +310,7 @@ pub fn run(args: &[String]) -> Result<()> {
             out: o.out.clone(),
             seconds: t_all.elapsed().as_secs_f64(),
             geodesics: geodesics::DESCRIPTION.to_string(),
+            heat,
         },
     )?;
     Ok(())

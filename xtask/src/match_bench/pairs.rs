@@ -117,7 +117,10 @@ pub fn truth(data: &Path, pair: &Pair, n_1: usize, n_2: usize) -> Result<Vec<[u3
         let path = data.join(format!("{}/corres/{name}.vts", pair.folder));
         read_index_list(&path, IndexBase::One, Some(n)).with_context(|| path.display().to_string())
     };
-    Ok(pairs_from_lists(&read(&pair.name_1, n_1)?, &read(&pair.name_2, n_2)?)?)
+    Ok(pairs_from_lists(
+        &read(&pair.name_1, n_1)?,
+        &read(&pair.name_2, n_2)?,
+    )?)
 }
 
 /// The `l` landmark rows $r = i\lfloor N/l\rfloor$, $i < l$, of `truth`.

@@ -28,6 +28,8 @@ pub struct Setup {
     pub out: PathBuf,
     pub seconds: f64,
     pub geodesics: String,
+    /// The heat method against the exact distances.
+    pub heat: Vec<super::geodesics::Validation>,
 }
 
 /// A set's pooled summary of one row, with its timing and worst pair.
@@ -40,11 +42,18 @@ struct SetStats {
 }
 
 fn set_stats(row: &Row, isometric: bool) -> Option<SetStats> {
-    let pairs: Vec<&PairResult> = row.pairs.iter().filter(|p| p.isometric == isometric).collect();
+    let pairs: Vec<&PairResult> = row
+        .pairs
+        .iter()
+        .filter(|p| p.isometric == isometric)
+        .collect();
     if pairs.is_empty() {
         return None;
     }
-    let mut all: Vec<f64> = pairs.iter().flat_map(|p| p.errors.iter().copied()).collect();
+    let mut all: Vec<f64> = pairs
+        .iter()
+        .flat_map(|p| p.errors.iter().copied())
+        .collect();
     let summary = metrics::summarize(&all);
     all.sort_by(f64::total_cmp);
     let worst = pairs
@@ -92,12 +101,24 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
          divided by √area of MESH_1. Distances: {}. *gross*: fraction of rows with error > {}; \
          *AUC*: area under the cumulative curve on [0, {}] (1 = perfect); *s/pair*: wall time per pair, \
          eigenbases included; *worst*: the pair with the largest mean error.\n\n",
-        setup.landmarks, setup.landmarks, setup.geodesics, metrics::GROSS, metrics::GROSS
+        setup.landmarks,
+        setup.landmarks,
+        setup.geodesics,
+        metrics::GROSS,
+        metrics::GROSS
     )?;
     let mut json_rows = Vec::new();
     for (isometric, title, file) in [
-        (false, "Non-isometric: TOSCA man → gorilla", "curves-noniso.png"),
-        (true, "Isometric: TOSCA within a class, first pose → other poses", "curves-iso.png"),
+        (
+            false,
+            "Non-isometric: TOSCA man → gorilla",
+            "curves-noniso.png",
+        ),
+        (
+            true,
+            "Isometric: TOSCA within a class, first pose → other poses",
+            "curves-iso.png",
+        ),
     ] {
         let stats: Vec<(&Row, SetStats)> = rows
             .iter()
@@ -147,7 +168,10 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
             .iter()
             .map(|(r, s)| {
                 let c = metrics::curve(&s.sorted);
-                Series::new(r.name.clone(), t.iter().zip(c).map(|(x, y)| [*x, y]).collect())
+                Series::new(
+                    r.name.clone(),
+                    t.iter().zip(c).map(|(x, y)| [*x, y]).collect(),
+                )
             })
             .collect();
         let plot = render_plot(
@@ -178,11 +202,31 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
             "pairs": r.pairs,
         }));
     }
+    if !setup.heat.is_empty() {
+        md += "\n## The heat method against exact geodesics\n\n\
+               `cqhb eval` and the landmark distances of the anchored matcher use the heat method \
+               (`cqhb_apps::geodesic`, t = h²); here it is compared with the exact distances from 20 spread sources \
+               (units of √area):\n\n\
+               | mesh | mean abs. error | mean abs. error where exact ≤ 0.25 | mean relative error (exact ≥ 0.05) | max abs. error |\n\
+               |---|---:|---:|---:|---:|\n";
+        for v in &setup.heat {
+            writeln!(
+                md,
+                "| `{}` | {:.4} | {:.4} | {:.1} % | {:.3} |",
+                v.mesh,
+                v.mean_abs,
+                v.mean_abs_near,
+                100.0 * v.mean_relative,
+                v.max_abs
+            )?;
+        }
+    }
     writeln!(md, "\nWhole run: {:.0} s.", setup.seconds)?;
     let report = json!({
         "landmarks": setup.landmarks,
         "geodesics": setup.geodesics,
         "gross_threshold": metrics::GROSS,
+        "heat_method_vs_exact": setup.heat,
         "methods": Value::Array(json_rows),
     });
     let mut bytes = serde_json::to_vec_pretty(&report)?;
@@ -233,16 +277,27 @@ pub fn venv_python() -> Result<Option<PathBuf>> {
     if python.exists() && std::fs::read_to_string(&stamp).is_ok_and(|s| s == wanted) {
         return Ok(Some(python));
     }
-    let system = ["python3", "python"]
-        .into_iter()
-        .find(|p| Command::new(p).arg("--version").output().is_ok_and(|o| o.status.success()));
+    let system = ["python3", "python"].into_iter().find(|p| {
+        Command::new(p)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    });
     let Some(system) = system else {
         println!("--pyfm: no python3 on PATH; the pyFM rows are skipped");
         return Ok(None);
     };
-    println!("--pyfm: creating {} (pip install -r {})", venv.display(), requirements.display());
+    println!(
+        "--pyfm: creating {} (pip install -r {})",
+        venv.display(),
+        requirements.display()
+    );
     run_ok(Command::new(system).args(["-m", "venv"]).arg(&venv))?;
-    run_ok(Command::new(&python).args(["-m", "pip", "install", "--quiet", "-r"]).arg(&requirements))?;
+    run_ok(
+        Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "-r"])
+            .arg(&requirements),
+    )?;
     std::fs::write(&stamp, wanted)?;
     Ok(Some(python))
 }
@@ -298,7 +353,11 @@ impl PyfmWorker {
             bail!("pyFM on {}: {e}", mesh_2.display());
         }
         let mut out = Vec::new();
-        for (variant, name) in [("fmap", "pyfm"), ("icp", "pyfm+icp"), ("zoomout", "pyfm+zoomout")] {
+        for (variant, name) in [
+            ("fmap", "pyfm"),
+            ("icp", "pyfm+icp"),
+            ("zoomout", "pyfm+zoomout"),
+        ] {
             let p2p: Vec<usize> = serde_json::from_value(v["p2p_21"][variant].clone())
                 .with_context(|| format!("pyFM's p2p_21 {variant}"))?;
             let seconds = v["seconds"][variant].as_f64().unwrap_or(f64::NAN);

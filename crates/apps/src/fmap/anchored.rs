@@ -60,10 +60,15 @@ fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, App
     use faer::linalg::solvers::{Llt, Solve};
     let ata: Mat<f64> = a.transpose() * a;
     let atb: Mat<f64> = a.transpose() * b;
-    let llt = Llt::new(ata.as_ref(), faer::Side::Lower).map_err(|_| AppsError::InvalidParameter {
-        name: "anchored zoomout",
-        reason: format!("{} samples do not determine a {}-column map", a.nrows(), a.ncols()),
-    })?;
+    let llt =
+        Llt::new(ata.as_ref(), faer::Side::Lower).map_err(|_| AppsError::InvalidParameter {
+            name: "anchored zoomout",
+            reason: format!(
+                "{} samples do not determine a {}-column map",
+                a.nrows(),
+                a.ncols()
+            ),
+        })?;
     Ok(llt.solve(atb.as_ref()))
 }
 

@@ -283,7 +283,11 @@ pub fn solve_diagonal_fmap(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat
 ///
 /// # Panics
 /// If the lengths disagree with `phi`'s rows.
-pub fn multiplication_operators(phi: MatRef<'_, f64>, mass: &[f64], f: MatRef<'_, f64>) -> Vec<Mat<f64>> {
+pub fn multiplication_operators(
+    phi: MatRef<'_, f64>,
+    mass: &[f64],
+    f: MatRef<'_, f64>,
+) -> Vec<Mat<f64>> {
     let (n, k) = (phi.nrows(), phi.ncols());
     assert!(mass.len() == n && f.nrows() == n);
     let pairs: Vec<(usize, usize)> = (0..k).flat_map(|a| (a..k).map(move |b| (a, b))).collect();

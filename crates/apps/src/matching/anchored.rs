@@ -160,7 +160,11 @@ pub(super) fn anchored_match(
         if m.n_vertices() != b.n() {
             return Err(AppsError::InvalidParameter {
                 name: "meshes",
-                reason: format!("a mesh has {} vertices, its basis {}", m.n_vertices(), b.n()),
+                reason: format!(
+                    "a mesh has {} vertices, its basis {}",
+                    m.n_vertices(),
+                    b.n()
+                ),
             });
         }
     }
