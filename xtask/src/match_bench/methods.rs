@@ -1,7 +1,7 @@
 //! The matchers on the leaderboard, by name: each takes the two shapes with
 //! their eigenbases and the landmark pairs, and returns `p2p_21`.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes, match_shapes};
 use cqhb_mesh::TriMesh;
@@ -78,9 +78,38 @@ pub fn laplacian_zoomout(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
 }
 
 /// `cqhb match`'s default, exactly as the CLI runs it.
-pub fn anchored(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
-    let p = MatchParams::default();
+pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
+    let mut p = MatchParams::default();
+    // `anchored:key=value/…` overrides parameters (for scans).
+    if let Some((_, spec)) = name.split_once(':') {
+        for kv in spec.split('/') {
+            let (key, value) = kv
+                .split_once('=')
+                .with_context(|| format!("{name}: key=value"))?;
+            let v: f64 = value
+                .parse()
+                .with_context(|| format!("{name}: {value:?}"))?;
+            let a = &mut p.anchored;
+            match key {
+                "k" => p.k = v as usize,
+                "kf" => a.zoomout.k_final = v as usize,
+                "step" => a.zoomout.step = v as usize,
+                "samples" => a.zoomout.samples = v as usize,
+                "w" => a.zoomout.feature_weight = v,
+                "energies" => a.energies = v as usize,
+                "dstep" => a.descriptor_step = v as usize,
+                "alpha" => a.fmap.laplacian_commutativity = v,
+                "beta" => a.fmap.descriptor_commutativity = v,
+                "bidir" => a.zoomout.bidirectional = v != 0.0,
+                other => anyhow::bail!("{name}: unknown parameter {other:?}"),
+            }
+        }
+    }
     let kf = p.anchored.zoomout.k_final;
+    anyhow::ensure!(
+        kf <= K_PRIME,
+        "{name}: kf above the {K_PRIME} eigenpairs computed"
+    );
     let (b1, b2) = (truncated(input.basis_1, kf), truncated(input.basis_2, kf));
     Ok(match_meshes([input.mesh_1, input.mesh_2], &b1, &b2, input.landmarks, &p)?.p2p_21)
 }
@@ -119,6 +148,21 @@ pub const METHODS: &[Method] = &[
     },
 ];
 
+/// A method by name; `anchored:key=value/…` is the default matcher with
+/// parameters overridden (k, kf, step, samples, w, energies, dstep, alpha,
+/// beta), for scans.
 pub fn find(name: &str) -> Option<&'static Method> {
-    METHODS.iter().find(|m| m.name == name)
+    if let Some(m) = METHODS.iter().find(|m| m.name == name) {
+        return Some(m);
+    }
+    let (base, _) = name.split_once(':')?;
+    let m = METHODS
+        .iter()
+        .find(|m| m.name == base && base == "anchored")?;
+    Some(Box::leak(Box::new(Method {
+        name: Box::leak(name.to_string().into_boxed_str()),
+        about: "`anchored` with the parameters of its name",
+        k_prime: K_PRIME,
+        run: m.run,
+    })))
 }

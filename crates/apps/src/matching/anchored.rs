@@ -64,6 +64,7 @@ impl Default for AnchoredMatchParams {
                 step: 5,
                 samples: 1500,
                 feature_weight: 3.0,
+                bidirectional: false,
             },
         }
     }
