@@ -411,10 +411,10 @@ pub struct MatchArgs {
     /// Refinement of the point map.
     #[arg(long, value_enum, default_value = "none")]
     pub refine: RefineArg,
-    /// Size of the final map of ZoomOut and of the anchored method
-    /// (eigenpairs computed accordingly).
-    #[arg(long, default_value_t = 60)]
-    pub zoomout_k: usize,
+    /// Size of the final map of the anchored method (default 100) and of
+    /// ZoomOut (default 60); eigenpairs computed accordingly.
+    #[arg(long)]
+    pub zoomout_k: Option<usize>,
     /// Weight of descriptor commutativity in eq. 18 (Laplacian method; pyFM's
     /// w_dcomm), 0 for off.
     #[arg(long, default_value_t = 1.0)]

@@ -39,15 +39,22 @@ pub fn run(args: MatchArgs) -> Result<()> {
             args.refine
         ));
     }
+    let zoomout_k = args.zoomout_k.unwrap_or(if anchored {
+        cqhb_apps::matching::AnchoredMatchParams::default()
+            .zoomout
+            .k_final
+    } else {
+        cqhb_apps::fmap::ZoomOutParams::default().k_final.min(60)
+    });
     if matches!(refine, Refine::ZoomOut) || anchored {
-        if args.zoomout_k < opts.params.k() {
+        if zoomout_k < opts.params.k() {
             return Err(input_error!(
                 "--zoomout-k {} is below --k {}",
-                args.zoomout_k,
+                zoomout_k,
                 opts.params.k()
             ));
         }
-        opts.params.basis.eigs.k = opts.params.k_prime().max(args.zoomout_k);
+        opts.params.basis.eigs.k = opts.params.k_prime().max(zoomout_k);
         for (name, m) in &refs {
             if m.n_vertices() < opts.params.k_prime() {
                 return Err(input_error!(
@@ -87,7 +94,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         k: opts.params.k(),
         couple: opts.params.coupling.couple,
         zoomout: cqhb_apps::fmap::ZoomOutParams {
-            k_final: args.zoomout_k,
+            k_final: zoomout_k,
             ..Default::default()
         },
         fmap: cqhb_apps::fmap::FmapParams {
@@ -99,7 +106,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         recouple_points: args.recouple_points,
         anchored: cqhb_apps::matching::AnchoredMatchParams {
             zoomout: cqhb_apps::fmap::AnchoredParams {
-                k_final: args.zoomout_k,
+                k_final: zoomout_k,
                 ..cqhb_apps::matching::AnchoredMatchParams::default().zoomout
             },
             ..Default::default()

@@ -100,7 +100,8 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
                 "dstep" => a.descriptor_step = v as usize,
                 "alpha" => a.fmap.laplacian_commutativity = v,
                 "beta" => a.fmap.descriptor_commutativity = v,
-                "bidir" => a.zoomout.bidirectional = v != 0.0,
+                "share" => a.zoomout.landmark_share = v,
+                "tf" => a.distance_time_factor = v,
                 other => anyhow::bail!("{name}: unknown parameter {other:?}"),
             }
         }
@@ -118,8 +119,8 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
 pub const METHODS: &[Method] = &[
     Method {
         name: "anchored",
-        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 60 (step 5) with the geodesic distances from the landmarks appended to the embedding and the landmarks as hard constraints; no coupled bases",
-        k_prime: 60,
+        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks appended to the embedding the landmarks as hard constraints and, in every fit, as heavy as all samples together; no coupled bases",
+        k_prime: 100,
         run: anchored,
     },
     Method {

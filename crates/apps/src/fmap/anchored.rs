@@ -22,13 +22,14 @@ pub struct AnchoredParams {
     pub samples: usize,
     /// Weight of the feature block relative to the spectral block.
     pub feature_weight: f64,
-    /// Refine both directions together (the bijective ZoomOut of Ren et
-    /// al. 2021): vertex $i$ of shape 2 goes to the vertex $j$ of shape 1
-    /// minimizing $\lVert\Phi_1(j)C_{12}^\top - \Phi_2(i)\rVert^2 +
-    /// \lVert\Phi_1(j) - \Phi_2(i)C_{21}^\top\rVert^2$ (plus the features),
-    /// so that a match must also be explained by the reverse map, and
-    /// $C_{21}$ is refined alike from the point map $1\to 2$.
-    pub bidirectional: bool,
+    /// Weight of all landmark rows together in each least-squares fit,
+    /// relative to all sampled rows: each landmark row weighs
+    /// `landmark_share · samples / landmarks`. The landmarks are known
+    /// correspondences and the samples' matches estimates, so at 1 the few
+    /// exact rows count as much as the many estimated ones; at the
+    /// weight of one sample each (≈ 0.007 for 10 landmarks and 1,500
+    /// samples) they hardly steer the map.
+    pub landmark_share: f64,
 }
 
 impl Default for AnchoredParams {
@@ -38,27 +39,13 @@ impl Default for AnchoredParams {
             step: 1,
             samples: 1500,
             feature_weight: 1.0,
-            bidirectional: false,
+            landmark_share: 1.0,
         }
     }
 }
 
 fn rows(m: MatRef<'_, f64>, idx: &[usize]) -> Mat<f64> {
     Mat::from_fn(idx.len(), m.ncols(), |i, j| m[(idx[i], j)])
-}
-
-/// `[A | B | w F]` for the bidirectional embedding.
-fn embed2(a: MatRef<'_, f64>, b: MatRef<'_, f64>, f: MatRef<'_, f64>, w: f64) -> Mat<f64> {
-    let (da, db) = (a.ncols(), b.ncols());
-    Mat::from_fn(a.nrows(), da + db + f.ncols(), |i, j| {
-        if j < da {
-            a[(i, j)]
-        } else if j < da + db {
-            b[(i, j - da)]
-        } else {
-            w * f[(i, j - da - db)]
-        }
-    })
 }
 
 /// `[Φ Cᵀ | w F]` or `[Φ | w F]`.
@@ -111,9 +98,6 @@ pub fn anchored_zoomout(
     landmarks: &[[u32; 2]],
     params: &AnchoredParams,
 ) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
-    if params.bidirectional {
-        return bidirectional(fmap_12, phi_1, phi_2, f_1, f_2, landmarks, params);
-    }
     let k0 = fmap_12.nrows();
     let k_final = params.k_final.min(phi_1.ncols()).min(phi_2.ncols()).max(k0);
     let w = params.feature_weight;
@@ -139,11 +123,19 @@ pub fn anchored_zoomout(
         let e2 = embed(p2.subcols(0, k), None, g2.as_ref(), w);
         let near = nearest_neighbors(e1.as_ref(), e2.as_ref());
         k = (k + params.step).min(k_final);
+        let lw = (params.landmark_share * s2.len() as f64 / forced.len().max(1) as f64).sqrt();
         let target = Mat::from_fn(s2.len(), k, |i, j| match forced.get(&s2[i]) {
-            Some(&v) => phi_1[(v, j)],
+            Some(&v) => lw * phi_1[(v, j)],
             None => p1[(near[i], j)],
         });
-        c = least_squares(p2.subcols(0, k), target.as_ref())?;
+        let a = Mat::from_fn(s2.len(), k, |i, j| {
+            if forced.contains_key(&s2[i]) {
+                lw * p2[(i, j)]
+            } else {
+                p2[(i, j)]
+            }
+        });
+        c = least_squares(a.as_ref(), target.as_ref())?;
     }
     let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
     let e2 = embed(phi_2.subcols(0, k), None, f_2, w);
@@ -152,94 +144,4 @@ pub fn anchored_zoomout(
         p2p[v2] = v1;
     }
     Ok((c, p2p))
-}
-
-/// A seeded sample of `0..n` that contains `always`, ascending.
-fn sample_with(
-    n: usize,
-    count: usize,
-    seed: u64,
-    always: impl Iterator<Item = usize>,
-) -> Vec<usize> {
-    let mut s = random_subset(n, count, seed);
-    for v in always {
-        if s.binary_search(&v).is_err() {
-            s.push(v);
-        }
-    }
-    s.sort_unstable();
-    s
-}
-
-/// [`anchored_zoomout`] with [`AnchoredParams::bidirectional`].
-fn bidirectional(
-    fmap_12: MatRef<'_, f64>,
-    phi_1: MatRef<'_, f64>,
-    phi_2: MatRef<'_, f64>,
-    f_1: MatRef<'_, f64>,
-    f_2: MatRef<'_, f64>,
-    landmarks: &[[u32; 2]],
-    params: &AnchoredParams,
-) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
-    let k0 = fmap_12.nrows();
-    let k_final = params.k_final.min(phi_1.ncols()).min(phi_2.ncols()).max(k0);
-    let w = params.feature_weight;
-    let to_1: std::collections::HashMap<usize, usize> = landmarks
-        .iter()
-        .map(|p| (p[1] as usize, p[0] as usize))
-        .collect();
-    let to_2: std::collections::HashMap<usize, usize> = landmarks
-        .iter()
-        .map(|p| (p[0] as usize, p[1] as usize))
-        .collect();
-    let s1 = sample_with(phi_1.nrows(), params.samples, 1, to_2.keys().copied());
-    let s2 = sample_with(phi_2.nrows(), params.samples, 2, to_1.keys().copied());
-    let (p1, p2) = (rows(phi_1, &s1), rows(phi_2, &s2));
-    let (g1, g2) = (rows(f_1, &s1), rows(f_2, &s2));
-    // Φ2 c12 ≈ Π21 Φ1 and Φ1 c21 ≈ Π12 Φ2; c21 starts as c12ᵀ (the inverse
-    // of an orthogonal map between orthonormal bases).
-    let mut c12 = fmap_12.to_owned();
-    let mut c21 = fmap_12.transpose().to_owned();
-    let mut k = k0;
-    let maps = |c12: &Mat<f64>,
-                c21: &Mat<f64>,
-                a: MatRef<'_, f64>,
-                b: MatRef<'_, f64>,
-                ga: MatRef<'_, f64>,
-                gb: MatRef<'_, f64>| {
-        // points of shape 1 (a), queries of shape 2 (b)
-        let pa: Mat<f64> = a * c12.transpose();
-        let qb: Mat<f64> = b * c21.transpose();
-        let points = embed2(pa.as_ref(), a, ga, w);
-        let queries = embed2(b, qb.as_ref(), gb, w);
-        nearest_neighbors(points.as_ref(), queries.as_ref())
-    };
-    while k < k_final {
-        let (a, b) = (p1.subcols(0, k), p2.subcols(0, k));
-        let near_21 = maps(&c12, &c21, a, b, g1.as_ref(), g2.as_ref());
-        let near_12 = maps(&c21, &c12, b, a, g2.as_ref(), g1.as_ref());
-        k = (k + params.step).min(k_final);
-        let t1 = Mat::from_fn(s2.len(), k, |i, j| match to_1.get(&s2[i]) {
-            Some(&v) => phi_1[(v, j)],
-            None => p1[(near_21[i], j)],
-        });
-        let t2 = Mat::from_fn(s1.len(), k, |i, j| match to_2.get(&s1[i]) {
-            Some(&v) => phi_2[(v, j)],
-            None => p2[(near_12[i], j)],
-        });
-        c12 = least_squares(p2.subcols(0, k), t1.as_ref())?;
-        c21 = least_squares(p1.subcols(0, k), t2.as_ref())?;
-    }
-    let mut p2p = maps(
-        &c12,
-        &c21,
-        phi_1.subcols(0, k),
-        phi_2.subcols(0, k),
-        f_1,
-        f_2,
-    );
-    for (&v2, &v1) in &to_1 {
-        p2p[v2] = v1;
-    }
-    Ok((c12, p2p))
 }

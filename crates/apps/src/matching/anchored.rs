@@ -44,9 +44,17 @@ pub struct AnchoredMatchParams {
     /// Eq. 18's weights. Default: Laplacian commutativity $10^{-3}$ with the
     /// resolvent mask ($\gamma = 0.5$), descriptor commutativity 1.
     pub fmap: FmapParams,
-    /// The refinement. Default: to $k_{\text{final}} = 60$ in steps of 5,
-    /// 1,500 samples, feature weight 3.
+    /// The refinement. Default: to $k_{\text{final}} = 100$ in steps of 5,
+    /// 1,500 samples, feature weight 3, landmark share 1.
     pub zoomout: AnchoredParams,
+    /// The heat method's time factor $m$ ($t = mh^2$) for the landmark
+    /// distances. Default 10: on the shared TOSCA meshes these distances
+    /// are within 4.6 % (mean relative error) of exact polyhedral ones,
+    /// where $m = 1$ (Crane et al.'s choice, best near the source) is off by
+    /// 30–36 % far from the source — there the heat values are so small
+    /// that round-off turns their gradient's direction to noise
+    /// (`cargo xtask geodesic-check`).
+    pub distance_time_factor: f64,
 }
 
 impl Default for AnchoredMatchParams {
@@ -60,12 +68,13 @@ impl Default for AnchoredMatchParams {
                 resolvent_gamma: Some(0.5),
             },
             zoomout: AnchoredParams {
-                k_final: 60,
+                k_final: 100,
                 step: 5,
                 samples: 1500,
                 feature_weight: 3.0,
-                bidirectional: false,
+                landmark_share: 1.0,
             },
+            distance_time_factor: 10.0,
         }
     }
 }
@@ -120,8 +129,13 @@ fn landmark_distances(
     mesh: &cqhb_mesh::TriMesh,
     b: &SpectralBasis,
     points: &[usize],
+    time_factor: f64,
 ) -> Result<Mat<f64>, AppsError> {
-    let geo = HeatGeodesics::new(mesh, &b.laplacian, &HeatParams::default())?;
+    let hp = HeatParams {
+        time_factor,
+        ..HeatParams::default()
+    };
+    let geo = HeatGeodesics::new(mesh, &b.laplacian, &hp)?;
     let mut d = geo.distances(points)?;
     let s = 1.0 / b.laplacian.mass.total().sqrt();
     for j in 0..d.ncols() {
@@ -196,8 +210,8 @@ pub(super) fn anchored_match(
         &p.fmap,
     )?;
     let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
-    let g1 = landmark_distances(meshes[0], bases[0], &l1)?;
-    let g2 = landmark_distances(meshes[1], bases[1], &l2)?;
+    let g1 = landmark_distances(meshes[0], bases[0], &l1, p.distance_time_factor)?;
+    let g2 = landmark_distances(meshes[1], bases[1], &l2, p.distance_time_factor)?;
     let (c, p2p) = anchored_zoomout(
         c0.as_ref(),
         s1.phi.as_ref().subcols(0, kf),
