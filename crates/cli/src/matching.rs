@@ -128,6 +128,14 @@ pub fn run(args: MatchArgs) -> Result<()> {
             "warning: the coupling did not converge (see coupling_converged in match.json); the map is from the last iterate"
         );
     }
+    if let Some(r) = &m.refinement
+        && !r.kept
+    {
+        eprintln!(
+            "warning: the anchored refinement preserved the landmark distances worse than the initial map ({:.4} > {:.4}); the initial map is written (see refinement in match.json)",
+            r.after, r.before
+        );
+    }
     let evaluation = match &truth {
         Some(t) => Some(crate::eval::evaluate(&m1.1, &m.p2p_21, t)?),
         None => None,
@@ -161,6 +169,11 @@ pub fn run(args: MatchArgs) -> Result<()> {
         "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
         "coupling_converged": m.coupled.as_ref().map(|c| c.info.converged),
+        "refinement": m.refinement.map(|r| json!({
+            "landmark_distance_distortion_before": r.before,
+            "landmark_distance_distortion_after": r.after,
+            "kept": r.kept,
+        })),
         "icp_iterations": m.icp_iterations,
         "recouple_rounds": m.recouple_rounds,
         "evaluation": evaluation,

@@ -62,6 +62,14 @@ const METHODS: [(&str, MatchMethod, Refine, f64); 6] = [
     ),
 ];
 
+/// The first `k` eigenpairs of `b`.
+fn truncated(b: &cqhb_apps::SpectralBasis, k: usize) -> cqhb_apps::SpectralBasis {
+    let mut t = b.clone();
+    t.eigen.values.truncate(k);
+    t.eigen.vectors = b.vectors().subcols(0, k).to_owned();
+    t
+}
+
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let dir = "tosca-noniso";
     let pairs: Vec<(&str, &str)> = if o.quick {
@@ -78,7 +86,10 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let mut curves = vec![vec![0.0; t.len()]; METHODS.len()];
     let mut means = vec![Vec::new(); METHODS.len()];
     for (man, gorilla) in &pairs {
-        let (shapes, lists) = tosca(data, dir, &[man, gorilla], FIG7_K_FINAL)?;
+        // the anchored matcher's final map needs more eigenpairs than the
+        // others' ZoomOut; they get the first FIG7_K_FINAL
+        let anchored_k = MatchParams::default().anchored.zoomout.k_final;
+        let (shapes, lists) = tosca(data, dir, &[man, gorilla], FIG7_K_FINAL.max(anchored_k))?;
         let truth = pairs_from_lists(&lists[0], &lists[1])?;
         let (m, g) = (&shapes[0], &shapes[1]);
         let given = subsample(&truth, &m.mesh, FIG7_POINTS);
@@ -99,7 +110,15 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
                 },
                 ..MatchParams::default()
             };
-            let r = match_meshes([&m.mesh, &g.mesh], &m.basis, &g.basis, &given, &params)?;
+            let r = if *method == MatchMethod::Anchored {
+                match_meshes([&m.mesh, &g.mesh], &m.basis, &g.basis, &given, &params)?
+            } else {
+                let (b1, b2) = (
+                    truncated(&m.basis, FIG7_K_FINAL),
+                    truncated(&g.basis, FIG7_K_FINAL),
+                );
+                match_meshes([&m.mesh, &g.mesh], &b1, &b2, &given, &params)?
+            };
             let e = geodesic_errors(&geo, area, &r.p2p_21, &truth)?;
             for (c, f) in curves[i].iter_mut().zip(cumulative_curve(&e, &t)) {
                 *c += f / pairs.len() as f64;

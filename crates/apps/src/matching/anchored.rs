@@ -147,9 +147,28 @@ fn landmark_distances(
 }
 
 /// What [`anchored_match`] returns: (initial $k\times k$ `fmap_12`, its
-/// point map, final `fmap_12`, final `p2p_21`), the maps in the unit-area
-/// eigenbases.
-pub(super) type Anchored = (Mat<f64>, Vec<usize>, Mat<f64>, Vec<usize>);
+/// point map, final `fmap_12`, final `p2p_21`, the refinement check), the
+/// maps in the unit-area eigenbases.
+pub(super) type Anchored = (
+    Mat<f64>,
+    Vec<usize>,
+    Mat<f64>,
+    Vec<usize>,
+    super::RefinementCheck,
+);
+
+/// [`super::RefinementCheck`]'s measure of `p2p_21`.
+fn distance_distortion(g1: &Mat<f64>, g2: &Mat<f64>, mass_2: &[f64], p2p_21: &[usize]) -> f64 {
+    (0..g2.nrows())
+        .map(|x| {
+            let y = p2p_21[x];
+            mass_2[x]
+                * (0..g2.ncols())
+                    .map(|l| (g1[(y, l)] - g2[(x, l)]).powi(2))
+                    .sum::<f64>()
+        })
+        .sum()
+}
 
 /// The anchored matcher on two shapes with their meshes (for the landmark
 /// distances) and `k` (the initial map's size).
@@ -221,5 +240,12 @@ pub(super) fn anchored_match(
         pairs,
         &p.zoomout,
     )?;
-    Ok((c0, p2p0, c, p2p))
+    let before = distance_distortion(&g1, &g2, &s2.mass, &p2p0);
+    let after = distance_distortion(&g1, &g2, &s2.mass, &p2p);
+    let check = super::RefinementCheck {
+        before,
+        after,
+        kept: after <= before,
+    };
+    Ok((c0, p2p0, c, p2p, check))
 }

@@ -142,6 +142,27 @@ pub struct Match {
     pub recouple_rounds: usize,
     /// Seconds: coupling, functional map, point map and refinement.
     pub seconds: MatchSeconds,
+    /// The anchored method's check of its refinement (`None` for the
+    /// other methods).
+    pub refinement: Option<RefinementCheck>,
+}
+
+/// Whether the anchored refinement improved the map by the measure it
+/// optimizes and shares with no ground truth: the mean (over the vertices
+/// of shape 2, area-weighted) squared difference between the landmark
+/// distances of a vertex and of its image,
+/// $\sum_x d_x \sum_l (g_{1,l}(\text{p2p}_{21}(x)) - g_{2,l}(x))^2$
+/// (distances ÷ √area). A refined map that preserves the landmark
+/// distances worse than the initial one is not kept: `p2p_21` is then the
+/// initial map's, and `kept` is false.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefinementCheck {
+    /// The measure of the initial map (nearest neighbours of the $k\times k$ map).
+    pub before: f64,
+    /// The measure of the refined map.
+    pub after: f64,
+    /// Whether the refined map was kept.
+    pub kept: bool,
 }
 
 /// Timings of [`match_shapes`] (eigensolves excluded: the bases come in).
@@ -213,11 +234,13 @@ pub fn match_meshes(
         });
     }
     let t = Instant::now();
-    let (initial, _, fmap_12, p2p_21) =
+    let (initial, p2p_0, fmap_12, p2p_21, check) =
         anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
+    let p2p_21 = if check.kept { p2p_21 } else { p2p_0 };
     Ok(Match {
         p2p_21,
         fmap_12,
+        refinement: Some(check),
         initial_fmap_12: initial,
         coupled: None,
         icp_iterations: 0,
@@ -421,6 +444,7 @@ pub fn match_shapes(
     Ok(Match {
         p2p_21,
         fmap_12,
+        refinement: None,
         initial_fmap_12: initial,
         coupled,
         icp_iterations,
