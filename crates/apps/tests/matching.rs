@@ -348,3 +348,43 @@ fn descriptors_are_intrinsic_and_heat_kernels_symmetric() {
     let k = landmark_heat_kernels(b1.values(), b1.vectors(), &[3, 50], &t[2..3]);
     assert!((k[(50, 0)] - k[(3, 1)]).abs() < 1e-12 * k[(3, 0)].abs());
 }
+
+/// pyFM's wave kernels: the energies follow its `auto_WKS` formula, the
+/// signature is the diagonal of the landmark kernels, the landmark kernels
+/// are symmetric, and the batched multiplication operators equal the
+/// one-at-a-time ones.
+#[test]
+fn wave_kernels_follow_pyfm_and_operators_batch_exactly() {
+    use cqhb_apps::descriptors::{landmark_wave_kernels, wave_energies, wave_kernel_signature};
+    use cqhb_apps::fmap::{multiplication_operator, multiplication_operators};
+    let (m1, _, _) = permuted_pair();
+    let b = SpectralBasis::compute(&m1, &BasisParams::new(30), 0).unwrap();
+    let (ev, phi) = (b.values(), b.vectors());
+    let (e, sigma) = wave_energies(ev, 12);
+    let (lo, hi) = (ev[1].ln(), ev[29].ln());
+    let s = 7.0 * (hi - lo) / 12.0;
+    assert!((sigma - s).abs() < 1e-12 * s);
+    assert!((e[0] - (lo + 2.0 * s)).abs() < 1e-12 && (e[11] - (hi - 2.0 * s)).abs() < 1e-12);
+    let points = [3usize, 40, 77];
+    let w = wave_kernel_signature(ev, phi, &e, sigma);
+    let l = landmark_wave_kernels(ev, phi, &points, &e, sigma);
+    let q = e.len();
+    for (i, &p) in points.iter().enumerate() {
+        for c in 0..q {
+            // k_e(p, p) is the signature at p
+            assert!((l[(p, i * q + c)] - w[(p, c)]).abs() < 1e-12 * w[(p, c)].abs().max(1e-300));
+            for (j, &r) in points.iter().enumerate() {
+                // k_e(r, p) = k_e(p, r)
+                assert!((l[(r, i * q + c)] - l[(p, j * q + c)]).abs() < 1e-10);
+            }
+        }
+    }
+    let mass = b.laplacian.mass.lumped();
+    let f = Mat::from_fn(phi.nrows(), 4, |i, j| ((i * (j + 1)) % 7) as f64 - 3.0);
+    let batched = multiplication_operators(phi.subcols(0, 8), &mass, f.as_ref());
+    for (j, op) in batched.iter().enumerate() {
+        let col: Vec<f64> = (0..f.nrows()).map(|i| f[(i, j)]).collect();
+        let single = multiplication_operator(phi.subcols(0, 8), &mass, &col);
+        assert!(max_diff(op, &single) < 1e-12 * single.norm_l2().max(1.0));
+    }
+}

@@ -336,30 +336,33 @@ fn match_and_eval_on_the_demo_pair() {
     let (m0, m1) = (demo.join("shape_0.off"), demo.join("shape_1.off"));
     let (corr, truth) = (demo.join("corr.txt"), demo.join("truth.txt"));
     let mut errors = Vec::new();
-    for method in ["coupled", "laplacian"] {
+    // "default" runs without --method: the anchored matcher
+    for method in ["default", "coupled", "laplacian"] {
         let out = d.join(method);
-        let r = cqhb(&[
-            "match",
-            s(&m0),
-            s(&m1),
-            "--corr",
-            s(&corr),
-            "--method",
-            method,
-            "--truth",
-            s(&truth),
-            "--out",
-            s(&out),
-            "--quiet",
-        ]);
+        let mut args = vec!["match", s(&m0), s(&m1), "--corr", s(&corr)];
+        if method != "default" {
+            args.extend(["--method", method]);
+        }
+        args.extend(["--truth", s(&truth), "--out", s(&out), "--quiet"]);
+        let r = cqhb(&args);
         assert_eq!(r.code, 0, "{method}: {}", r.stderr);
         let report = json(&out.join("match.json"));
+        if method == "default" {
+            assert_eq!(report["parameters"]["method"], "anchored");
+            assert_eq!(report["parameters"]["k_prime"], 100);
+            let r = &report["refinement"];
+            assert!(r["kept"].is_boolean(), "{r}");
+            assert!(r["landmark_distance_distortion_after"].as_f64().is_some());
+        } else {
+            assert!(report["refinement"].is_null());
+        }
         let e = report["evaluation"]["mean_geodesic_error"]
             .as_f64()
             .unwrap();
         let p2p = std::fs::read_to_string(out.join("p2p_21.txt")).unwrap();
         assert_eq!(p2p.lines().filter(|l| !l.starts_with('#')).count(), 642);
-        assert_eq!(read_npy(&out.join("fmap_12.npy")).0, [20, 20]);
+        let k = if method == "default" { 100 } else { 20 };
+        assert_eq!(read_npy(&out.join("fmap_12.npy")).0, [k, k]);
         let json_out = out.join("eval.json");
         let r = cqhb(&[
             "eval",
@@ -382,6 +385,21 @@ fn match_and_eval_on_the_demo_pair() {
     // the standard method in Laplacian bases is the more accurate here:
     // 0.027 vs 0.14 — see the issue notes.)
     assert!(errors.iter().all(|e| *e < 0.2), "{errors:?}");
+    // The anchored matcher is its own refinement: another on top is refused
+    // before any work.
+    let r = cqhb(&[
+        "match",
+        s(&m0),
+        s(&m1),
+        "--corr",
+        s(&corr),
+        "--refine",
+        "icp",
+        "--out",
+        s(&d.join("icp")),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("anchored"), "{}", r.stderr);
     // A truth file past the end of a mesh is an input error naming the file.
     let bad = d.join("bad.txt");
     std::fs::write(&bad, "0 0\n0 5000\n").unwrap();
