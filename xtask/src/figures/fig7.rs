@@ -62,14 +62,6 @@ const METHODS: [(&str, MatchMethod, Refine, f64); 6] = [
     ),
 ];
 
-/// The first `k` eigenpairs of `b`.
-fn truncated(b: &cqhb_apps::SpectralBasis, k: usize) -> cqhb_apps::SpectralBasis {
-    let mut t = b.clone();
-    t.eigen.values.truncate(k);
-    t.eigen.vectors = b.vectors().subcols(0, k).to_owned();
-    t
-}
-
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let dir = "tosca-noniso";
     let pairs: Vec<(&str, &str)> = if o.quick {
@@ -114,8 +106,8 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
                 match_meshes([&m.mesh, &g.mesh], &m.basis, &g.basis, &given, &params)?
             } else {
                 let (b1, b2) = (
-                    truncated(&m.basis, FIG7_K_FINAL),
-                    truncated(&g.basis, FIG7_K_FINAL),
+                    m.basis.truncated(FIG7_K_FINAL),
+                    g.basis.truncated(FIG7_K_FINAL),
                 );
                 match_meshes([&m.mesh, &g.mesh], &b1, &b2, &given, &params)?
             };

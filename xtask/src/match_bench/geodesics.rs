@@ -55,16 +55,7 @@ impl TruthDistances {
             );
             let _ = std::fs::remove_file(&npy);
             std::fs::write(&list, &text)?;
-            let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
-            let status = std::process::Command::new(python)
-                .arg(&script)
-                .arg(path)
-                .arg(&list)
-                .arg(&npy)
-                .stderr(std::process::Stdio::null())
-                .status()
-                .with_context(|| script.display().to_string())?;
-            anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
+            run_exact(python, path, &list, &npy)?;
         }
         let bytes = std::fs::read(&npy).with_context(|| npy.display().to_string())?;
         let (shape, d) =
@@ -135,16 +126,7 @@ pub fn validate(
     let out = dir.join("exact.npy");
     let text: String = sources.iter().map(|s| format!("{s}\n")).collect();
     std::fs::write(&list, text)?;
-    let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
-    let status = std::process::Command::new(python)
-        .arg(&script)
-        .arg(path)
-        .arg(&list)
-        .arg(&out)
-        .stderr(std::process::Stdio::null())
-        .status()
-        .with_context(|| script.display().to_string())?;
-    anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
+    run_exact(python, path, &list, &out)?;
     let bytes = std::fs::read(&out)?;
     let (shape, exact) = cqhb_io::npy::decode(&bytes).context("exact.npy: not a float64 array")?;
     anyhow::ensure!(
@@ -187,4 +169,24 @@ pub fn validate(
         mean_relative: rel / rel_n.max(1) as f64,
         max_abs: max,
     })
+}
+
+/// `xtask/python/exact_geodesics.py MESH SOURCES OUT` in the venv.
+fn run_exact(
+    python: &std::path::Path,
+    mesh: &std::path::Path,
+    sources: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<()> {
+    let script = cqhb_testdata::workspace_root().join("xtask/python/exact_geodesics.py");
+    let status = std::process::Command::new(python)
+        .arg(&script)
+        .arg(mesh)
+        .arg(sources)
+        .arg(out)
+        .stderr(std::process::Stdio::null())
+        .status()
+        .with_context(|| script.display().to_string())?;
+    anyhow::ensure!(status.success(), "{} failed: {status}", script.display());
+    Ok(())
 }

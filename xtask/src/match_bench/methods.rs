@@ -28,18 +28,10 @@ pub struct Method {
     pub run: fn(&Input<'_>, &str) -> Result<Vec<usize>>,
 }
 
-/// The first `k` eigenpairs of `b`.
-fn truncated(b: &SpectralBasis, k: usize) -> SpectralBasis {
-    let mut t = b.clone();
-    t.eigen.values.truncate(k);
-    t.eigen.vectors = b.vectors().subcols(0, k).to_owned();
-    t
-}
-
 fn with_params(input: &Input<'_>, k_prime: usize, params: &MatchParams) -> Result<Vec<usize>> {
     let (b1, b2) = (
-        truncated(input.basis_1, k_prime),
-        truncated(input.basis_2, k_prime),
+        input.basis_1.truncated(k_prime),
+        input.basis_2.truncated(k_prime),
     );
     Ok(match_shapes(&b1, &b2, input.landmarks, params)?.p2p_21)
 }
@@ -111,7 +103,7 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
         kf <= K_PRIME,
         "{name}: kf above the {K_PRIME} eigenpairs computed"
     );
-    let (b1, b2) = (truncated(input.basis_1, kf), truncated(input.basis_2, kf));
+    let (b1, b2) = (input.basis_1.truncated(kf), input.basis_2.truncated(kf));
     Ok(match_meshes([input.mesh_1, input.mesh_2], &b1, &b2, input.landmarks, &p)?.p2p_21)
 }
 

@@ -190,6 +190,7 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
         plot.save_png(dir.join(file))?;
         writeln!(md, "\n![cumulative error curves](matching/{file})\n")?;
     }
+    md += &verdict(rows, &best);
     md += "## Methods\n\n";
     for r in rows {
         writeln!(md, "- `{}`: {}", r.name, r.about)?;
@@ -365,4 +366,89 @@ impl PyfmWorker {
         }
         Ok(out)
     }
+}
+
+/// The targets of the matching issue, checked on the default method's
+/// numbers (a criterion per line: met or not).
+fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> String {
+    let Some(default) = rows.iter().find(|r| r.name == "anchored") else {
+        return String::new();
+    };
+    let mut out = String::from(
+        "## Targets\n\nThe default method (`anchored`) against the targets it is held to:\n\n| criterion | value | met |\n|---|---:|---|\n",
+    );
+    let mark = |ok: bool| if ok { "yes" } else { "**no**" };
+    if let Some(s) = set_stats(default, false) {
+        for (what, value, ok) in [
+            (
+                "non-isometric mean ≤ 0.065",
+                s.summary.mean,
+                s.summary.mean <= 0.065,
+            ),
+            (
+                "non-isometric median ≤ 0.05",
+                s.summary.median,
+                s.summary.median <= 0.05,
+            ),
+            (
+                "non-isometric gross errors ≤ 1 %",
+                100.0 * s.summary.gross,
+                s.summary.gross <= 0.01,
+            ),
+        ] {
+            let _ = writeln!(out, "| {what} | {value:.4} | {} |", mark(ok));
+        }
+        if !best.is_empty() {
+            let worse = default
+                .pairs
+                .iter()
+                .filter(|p| !p.isometric)
+                .filter(|p| best.get(&p.pair).is_some_and(|b| p.summary.mean > 1.1 * b))
+                .count();
+            let _ = writeln!(
+                out,
+                "| no non-isometric pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
+                mark(worse == 0)
+            );
+            let peer_mean = rows
+                .iter()
+                .filter(|r| r.peer)
+                .filter_map(|r| set_stats(r, false))
+                .map(|s| s.summary.mean)
+                .fold(f64::INFINITY, f64::min);
+            let _ = writeln!(
+                out,
+                "| non-isometric mean below every pyFM variant's | {:.4} vs {peer_mean:.4} | {} |",
+                s.summary.mean,
+                mark(s.summary.mean < peer_mean)
+            );
+        }
+    }
+    if let Some(s) = set_stats(default, true) {
+        let _ = writeln!(
+            out,
+            "| isometric mean ≤ 0.015 | {:.4} | {} |",
+            s.summary.mean,
+            mark(s.summary.mean <= 0.015)
+        );
+    }
+    // whether coupled bases are part of the best method
+    let coupled: Vec<(&str, f64)> = rows
+        .iter()
+        .filter(|r| r.name == "eq19" || r.name == "coupled-full")
+        .filter_map(|r| set_stats(r, false).map(|s| (r.name.as_str(), s.summary.mean)))
+        .collect();
+    if let (Some(s), false) = (set_stats(default, false), coupled.is_empty()) {
+        let list: Vec<String> = coupled
+            .iter()
+            .map(|(n, m)| format!("`{n}` {m:.4}"))
+            .collect();
+        let _ = writeln!(
+            out,
+            "\nCoupled bases are not part of the default method: the methods built on them reach {} on the non-isometric pairs, against {:.4} for `anchored` in the Laplacian eigenbases.\n",
+            list.join(", "),
+            s.summary.mean
+        );
+    }
+    out
 }

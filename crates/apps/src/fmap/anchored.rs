@@ -7,6 +7,7 @@
 use faer::{Mat, MatRef};
 
 use super::nearest_neighbors;
+use super::refine::least_squares;
 use crate::error::AppsError;
 use crate::sample::random_subset;
 
@@ -64,23 +65,6 @@ fn embed(phi: MatRef<'_, f64>, c: Option<MatRef<'_, f64>>, f: MatRef<'_, f64>, w
     })
 }
 
-/// $\arg\min_C\lVert A C - B\rVert_F$ by the normal equations.
-fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, AppsError> {
-    use faer::linalg::solvers::{Llt, Solve};
-    let ata: Mat<f64> = a.transpose() * a;
-    let atb: Mat<f64> = a.transpose() * b;
-    let llt =
-        Llt::new(ata.as_ref(), faer::Side::Lower).map_err(|_| AppsError::InvalidParameter {
-            name: "anchored zoomout",
-            reason: format!(
-                "{} samples do not determine a {}-column map",
-                a.nrows(),
-                a.ncols()
-            ),
-        })?;
-    Ok(llt.solve(atb.as_ref()))
-}
-
 /// From a $k_0\times k_0$ `fmap_12`, ZoomOut to `k_final` where each point
 /// map is the nearest neighbour of $[\Phi_2 \mid wF_2]$ among
 /// $[\Phi_1C^\top \mid wF_1]$, and the landmark vertices of shape 2 map to
@@ -135,7 +119,7 @@ pub fn anchored_zoomout(
                 p2[(i, j)]
             }
         });
-        c = least_squares(a.as_ref(), target.as_ref())?;
+        c = least_squares(a.as_ref(), target.as_ref(), "anchored zoomout samples")?;
     }
     let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
     let e2 = embed(phi_2.subcols(0, k), None, f_2, w);

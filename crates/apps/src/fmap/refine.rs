@@ -88,14 +88,19 @@ impl Default for ZoomOutParams {
 }
 
 /// $\arg\min_C\lVert A C - B\rVert_F$ by the normal equations (`a` has
-/// many more rows than columns and full column rank on a vertex sample).
-fn least_squares(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Result<Mat<f64>, AppsError> {
+/// many more rows than columns and full column rank on a vertex sample);
+/// `name` names the parameter to blame when it has not.
+pub(super) fn least_squares(
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    name: &'static str,
+) -> Result<Mat<f64>, AppsError> {
     use faer::linalg::solvers::{Llt, Solve};
     let ata: Mat<f64> = a.transpose() * a;
     let atb: Mat<f64> = a.transpose() * b;
     let llt =
         Llt::new(ata.as_ref(), faer::Side::Lower).map_err(|_| AppsError::InvalidParameter {
-            name: "zoomout.samples",
+            name,
             reason: format!(
                 "{} samples do not determine a {}-column map",
                 a.nrows(),
@@ -150,7 +155,7 @@ pub fn zoomout(
             let near = p2p_from_fmap(c.as_ref(), p1.subcols(0, k), p2.subcols(0, k));
             k = (k + params.step).min(k_final);
             let target = Mat::from_fn(s2.len(), k, |i, j| p1[(near[i], j)]);
-            c = least_squares(p2.subcols(0, k), target.as_ref())?;
+            c = least_squares(p2.subcols(0, k), target.as_ref(), "zoomout.samples")?;
         }
         let p2p = p2p_from_fmap(c.as_ref(), phi_1.subcols(0, k), phi_2.subcols(0, k));
         return Ok((c, p2p));

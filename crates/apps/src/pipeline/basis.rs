@@ -115,6 +115,16 @@ impl SpectralBasis {
         self.eigen.vectors.as_ref()
     }
 
+    /// The same basis with only its first `k` eigenpairs (all of them when
+    /// `k` ≥ $k'$); the solver's diagnostics are kept as they were.
+    pub fn truncated(&self, k: usize) -> SpectralBasis {
+        let k = k.min(self.k_prime());
+        let mut t = self.clone();
+        t.eigen.values.truncate(k);
+        t.eigen.vectors = self.vectors().subcols(0, k).to_owned();
+        t
+    }
+
     /// $D X$ for an $n\times m$ matrix $X$.
     ///
     /// # Panics
