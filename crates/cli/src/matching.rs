@@ -129,10 +129,10 @@ pub fn run(args: MatchArgs) -> Result<()> {
         );
     }
     if let Some(r) = &m.refinement
-        && !r.kept
+        && !r.improved
     {
         eprintln!(
-            "warning: the anchored refinement preserved the landmark distances worse than the initial map ({:.4} > {:.4}); the initial map is written (see refinement in match.json)",
+            "warning: the anchored refinement preserved the landmark distances worse than the initial map ({:.4} > {:.4}); the refined map is written (see refinement in match.json)",
             r.after, r.before
         );
     }
@@ -172,7 +172,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         "refinement": m.refinement.map(|r| json!({
             "landmark_distance_distortion_before": r.before,
             "landmark_distance_distortion_after": r.after,
-            "kept": r.kept,
+            "improved": r.improved,
         })),
         "icp_iterations": m.icp_iterations,
         "recouple_rounds": m.recouple_rounds,

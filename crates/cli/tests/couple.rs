@@ -351,7 +351,7 @@ fn match_and_eval_on_the_demo_pair() {
             assert_eq!(report["parameters"]["method"], "anchored");
             assert_eq!(report["parameters"]["k_prime"], 100);
             let r = &report["refinement"];
-            assert!(r["kept"].is_boolean(), "{r}");
+            assert!(r["improved"].is_boolean(), "{r}");
             assert!(r["landmark_distance_distortion_after"].as_f64().is_some());
         } else {
             assert!(report["refinement"].is_null());

@@ -245,7 +245,7 @@ pub(super) fn anchored_match(
     let check = super::RefinementCheck {
         before,
         after,
-        kept: after <= before,
+        improved: after <= before,
     };
     Ok((c0, p2p0, c, p2p, check))
 }

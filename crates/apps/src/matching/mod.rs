@@ -147,22 +147,25 @@ pub struct Match {
     pub refinement: Option<RefinementCheck>,
 }
 
-/// Whether the anchored refinement improved the map by the measure it
-/// optimizes and shares with no ground truth: the mean (over the vertices
-/// of shape 2, area-weighted) squared difference between the landmark
-/// distances of a vertex and of its image,
+/// Whether the anchored refinement improved the map by a measure it
+/// shares with no ground truth: the mean (over the vertices of shape 2,
+/// area-weighted) squared difference between the landmark distances of a
+/// vertex and of its image,
 /// $\sum_x d_x \sum_l (g_{1,l}(\text{p2p}_{21}(x)) - g_{2,l}(x))^2$
-/// (distances ÷ √area). A refined map that preserves the landmark
-/// distances worse than the initial one is not kept: `p2p_21` is then the
-/// initial map's, and `kept` is false.
+/// (distances ÷ √area), the feature term of the refinement's matches. The
+/// refined map is returned either way — reverting to the initial map when
+/// the measure grew made the within-class TOSCA maps worse (0.0173 →
+/// 0.0194 mean error): the measure also rewards the coarse initial map's
+/// smoothness — but a map whose refinement did not improve it is reported
+/// (`improved` false; the CLI warns).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefinementCheck {
     /// The measure of the initial map (nearest neighbours of the $k\times k$ map).
     pub before: f64,
     /// The measure of the refined map.
     pub after: f64,
-    /// Whether the refined map was kept.
-    pub kept: bool,
+    /// Whether the measure decreased (or stayed).
+    pub improved: bool,
 }
 
 /// Timings of [`match_shapes`] (eigensolves excluded: the bases come in).
@@ -234,9 +237,8 @@ pub fn match_meshes(
         });
     }
     let t = Instant::now();
-    let (initial, p2p_0, fmap_12, p2p_21, check) =
+    let (initial, _, fmap_12, p2p_21, check) =
         anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
-    let p2p_21 = if check.kept { p2p_21 } else { p2p_0 };
     Ok(Match {
         p2p_21,
         fmap_12,
