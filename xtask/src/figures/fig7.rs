@@ -169,7 +169,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         title: "Human ↔ gorilla correspondence: coupled vs Laplacian bases, with error curves"
             .into(),
         png,
-        parameters: json!({"pairs": pairs, "points": FIG7_POINTS, "k": K, "zoomout_k_final": FIG7_K_FINAL, "descriptors": "landmark heat kernels at 3 scales"}),
+        parameters: json!({"pairs": pairs, "points": FIG7_POINTS, "k": K, "zoomout_k_final": FIG7_K_FINAL, "descriptors": "landmark heat kernels at 3 scales (anchored: WKS + landmark WKS)", "anchored_k_final": MatchParams::default().anchored.zoomout.k_final}),
         numbers: serde_json::Value::Object(numbers),
         paper: "visual (MSER regions, k = 20): coupled better than Laplacian".into(),
         claim: format!(
