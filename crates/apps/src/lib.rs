@@ -12,9 +12,11 @@
 //! - [`fmap`]: functional maps (`fmap_12` from a `p2p_21`) and their
 //!   diagonality.
 //! - [`geodesic`]: heat-method geodesic distances, geodesic diameter.
-//! - [`descriptors`]: HKS, WKS, landmark heat kernels.
-//! - [`matching`]: [`match_shapes`](matching::match_shapes), functional
-//!   correspondence in Laplacian or coupled bases with refinement.
+//! - [`descriptors`]: HKS, WKS (Aubry's and pyFM's), landmark heat and
+//!   wave kernels.
+//! - [`matching`]: [`match_meshes`](matching::match_meshes), functional
+//!   correspondence: the default anchored matcher, or Laplacian or coupled
+//!   bases with refinement.
 //! - [`pose`]: pose transfer (eq. 7); [`editing`]: simultaneous spectral
 //!   editing (eq. 21); [`similarity`]: dissimilarity of a collection.
 //! - [`eval`]: geodesic errors against ground truth, cumulative curves.

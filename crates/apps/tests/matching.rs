@@ -261,7 +261,13 @@ fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
             );
         }
     }
-    // The default (anchored) matcher, which needs the meshes.
+    // The default (anchored) matcher, which needs the meshes and its
+    // k_final = 100 eigenpairs.
+    let p = BasisParams::new(MatchParams::default().anchored.zoomout.k_final);
+    let (b1, b2) = (
+        SpectralBasis::compute(&m1, &p, 0).unwrap(),
+        SpectralBasis::compute(&m2, &p, 1).unwrap(),
+    );
     let m = match_meshes([&m1, &m2], &b1, &b2, &pairs, &MatchParams::default()).unwrap();
     let errors = geodesic_errors(&geo, area, &m.p2p_21, &truth).unwrap();
     assert!(mean(&errors) < 0.01, "anchored: {}", mean(&errors));
