@@ -93,6 +93,7 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
                 "alpha" => a.fmap.laplacian_commutativity = v,
                 "beta" => a.fmap.descriptor_commutativity = v,
                 "share" => a.zoomout.landmark_share = v,
+                "dshare" => a.zoomout.descriptor_share = v,
                 "tf" => a.distance_time_factor = v,
                 other => anyhow::bail!("{name}: unknown parameter {other:?}"),
             }

@@ -31,6 +31,10 @@ pub struct AnchoredParams {
     /// weight of one sample each (≈ 0.007 for 10 landmarks and 1,500
     /// samples) they hardly steer the map.
     pub landmark_share: f64,
+    /// Weight of descriptor preservation $\lVert C A_k - B_k\rVert^2$ in each
+    /// fit, relative to the point term (traces of their normal matrices):
+    /// 0 fits the point map alone (ZoomOut's).
+    pub descriptor_share: f64,
 }
 
 impl Default for AnchoredParams {
@@ -41,6 +45,7 @@ impl Default for AnchoredParams {
             samples: 1500,
             feature_weight: 1.0,
             landmark_share: 1.0,
+            descriptor_share: 0.0,
         }
     }
 }
@@ -80,6 +85,7 @@ pub fn anchored_zoomout(
     f_1: MatRef<'_, f64>,
     f_2: MatRef<'_, f64>,
     landmarks: &[[u32; 2]],
+    descriptors: Option<(MatRef<'_, f64>, MatRef<'_, f64>)>,
     params: &AnchoredParams,
 ) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
     let k0 = fmap_12.nrows();
@@ -119,7 +125,16 @@ pub fn anchored_zoomout(
                 p2[(i, j)]
             }
         });
-        c = least_squares(a.as_ref(), target.as_ref(), "anchored zoomout samples")?;
+        c = match descriptors {
+            Some((da, db)) if params.descriptor_share > 0.0 => with_descriptors(
+                a.as_ref(),
+                target.as_ref(),
+                da.subrows(0, k),
+                db.subrows(0, k),
+                params.descriptor_share,
+            )?,
+            _ => least_squares(a.as_ref(), target.as_ref(), "anchored zoomout samples")?,
+        };
     }
     let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
     let e2 = embed(phi_2.subcols(0, k), None, f_2, w);
@@ -128,4 +143,35 @@ pub fn anchored_zoomout(
         p2p[v2] = v1;
     }
     Ok((c, p2p))
+}
+
+/// $\arg\min_C \lVert PC - T\rVert^2 + \mu\lVert CA - B\rVert^2$ with
+/// $\mu$ = `share` · tr$(P^\top P)$ / tr$(AA^\top)$: the Sylvester equation
+/// $P^\top P\,C + \mu\,C\,AA^\top = P^\top T + \mu BA^\top$, solved in the
+/// eigenbases of its two symmetric matrices.
+fn with_descriptors(
+    p: MatRef<'_, f64>,
+    t: MatRef<'_, f64>,
+    a: MatRef<'_, f64>,
+    b: MatRef<'_, f64>,
+    share: f64,
+) -> Result<Mat<f64>, AppsError> {
+    let m: Mat<f64> = p.transpose() * p;
+    let n: Mat<f64> = a * a.transpose();
+    let tr = |x: &Mat<f64>| (0..x.nrows()).map(|i| x[(i, i)]).sum::<f64>();
+    let mu = share * tr(&m) / tr(&n).max(f64::MIN_POSITIVE);
+    let rhs: Mat<f64> = p.transpose() * t + (b * a.transpose()) * faer::Scale(mu);
+    let bad = || AppsError::InvalidParameter {
+        name: "anchored zoomout",
+        reason: "eigendecomposition of the normal matrices failed".into(),
+    };
+    let em = m.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
+    let en = n.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
+    let (u, v) = (em.U(), en.U());
+    let (lm, ln) = (em.S(), en.S());
+    let r: Mat<f64> = u.transpose() * rhs.as_ref() * v;
+    let ct = Mat::from_fn(r.nrows(), r.ncols(), |i, j| {
+        r[(i, j)] / (lm[i] + mu * ln[j]).max(f64::MIN_POSITIVE)
+    });
+    Ok(u * ct.as_ref() * v.transpose())
 }

@@ -73,6 +73,7 @@ impl Default for AnchoredMatchParams {
                 samples: 1500,
                 feature_weight: 3.0,
                 landmark_share: 1.0,
+                descriptor_share: 0.0,
             },
             distance_time_factor: 10.0,
         }
@@ -231,6 +232,11 @@ pub(super) fn anchored_match(
     let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
     let g1 = landmark_distances(meshes[0], bases[0], &l1, p.distance_time_factor)?;
     let g2 = landmark_distances(meshes[1], bases[1], &l2, p.distance_time_factor)?;
+    // the descriptors' coefficients up to k_final, for descriptor preservation
+    let (da, db) = (
+        project(s1.phi.as_ref().subcols(0, kf), &s1.mass, &f1),
+        project(s2.phi.as_ref().subcols(0, kf), &s2.mass, &f2),
+    );
     let (c, p2p) = anchored_zoomout(
         c0.as_ref(),
         s1.phi.as_ref().subcols(0, kf),
@@ -238,6 +244,7 @@ pub(super) fn anchored_match(
         g1.as_ref(),
         g2.as_ref(),
         pairs,
+        Some((da.as_ref(), db.as_ref())),
         &p.zoomout,
     )?;
     let before = distance_distortion(&g1, &g2, &s2.mass, &p2p0);

@@ -4,7 +4,7 @@
 //! standard functional map (eq. 18) in the Laplacian eigenbases; point-to-point
 //! recovery and refinement.
 
-mod anchored;
+pub mod anchored;
 
 pub use anchored::AnchoredMatchParams;
 
