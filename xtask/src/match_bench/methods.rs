@@ -112,7 +112,7 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
 pub const METHODS: &[Method] = &[
     Method {
         name: "anchored",
-        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks appended to the embedding the landmarks as hard constraints and, in every fit, as heavy as all samples together; no coupled bases",
+        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks appended to the embedding the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
         k_prime: 100,
         run: anchored,
     },

@@ -13,7 +13,10 @@
 //!    the resolvent Laplacian mask ([`crate::fmap::solve_fmap`]).
 //! 4. [`crate::fmap::anchored_zoomout`] to $k_{\text{final}}$, with the
 //!    geodesic distances from the landmarks (÷ √area, heat method) as the
-//!    feature block and the landmarks as hard constraints.
+//!    feature block, the landmarks as hard constraints, and each growing
+//!    map fitted to the point map *and* to the descriptors (their
+//!    preservation $\lVert CA - B\rVert^2$, which plain ZoomOut drops
+//!    after the first map).
 //!
 //! Why: on non-isometric pairs ZoomOut alone drifts (its nearest
 //! neighbours in a growing spectral embedding pick symmetric or
@@ -45,7 +48,9 @@ pub struct AnchoredMatchParams {
     /// resolvent mask ($\gamma = 0.5$), descriptor commutativity 1.
     pub fmap: FmapParams,
     /// The refinement. Default: to $k_{\text{final}} = 100$ in steps of 5,
-    /// 1,500 samples, feature weight 3, landmark share 1.
+    /// 1,500 samples, feature weight 3, landmark share 1, descriptor share 1
+    /// (the landmarks, the estimated matches and the descriptors weigh
+    /// alike in every fit).
     pub zoomout: AnchoredParams,
     /// The heat method's time factor $m$ ($t = mh^2$) for the landmark
     /// distances. Default 10: on the shared TOSCA meshes these distances
@@ -73,7 +78,7 @@ impl Default for AnchoredMatchParams {
                 samples: 1500,
                 feature_weight: 3.0,
                 landmark_share: 1.0,
-                descriptor_share: 0.0,
+                descriptor_share: 1.0,
             },
             distance_time_factor: 10.0,
         }
