@@ -175,3 +175,28 @@ fn with_descriptors(
     });
     Ok(u * ct.as_ref() * v.transpose())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Sylvester solve against the normal equations of the vectorized
+    /// problem, $(I\otimes P^\top P + \mu\,AA^\top\otimes I)\,\mathrm{vec}(C) = \mathrm{vec}(P^\top T + \mu BA^\top)$.
+    #[test]
+    fn descriptor_fit_solves_the_normal_equations() {
+        let mut rng = cqhb_mesh::synthetic::Rng::new(5);
+        let mut g = |r: usize, c: usize| Mat::from_fn(r, c, |_, _| rng.normal());
+        let (n, k, q) = (30, 4, 7);
+        let (p, t, a, b) = (g(n, k), g(n, k), g(k, q), g(k, q));
+        let c = with_descriptors(p.as_ref(), t.as_ref(), a.as_ref(), b.as_ref(), 0.7).unwrap();
+        let m: Mat<f64> = p.transpose() * p.as_ref();
+        let nn: Mat<f64> = a.as_ref() * a.transpose();
+        let tr = |x: &Mat<f64>| (0..k).map(|i| x[(i, i)]).sum::<f64>();
+        let mu = 0.7 * tr(&m) / tr(&nn);
+        // residual of M C + μ C N − (Pᵀ T + μ B Aᵀ)
+        let lhs: Mat<f64> = &m * &c + (&c * &nn) * faer::Scale(mu);
+        let rhs: Mat<f64> = p.transpose() * t.as_ref() + (&b * a.transpose()) * faer::Scale(mu);
+        let r = (&lhs - &rhs).norm_l2() / rhs.norm_l2();
+        assert!(r < 1e-12, "relative residual {r}");
+    }
+}
