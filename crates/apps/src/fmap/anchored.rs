@@ -74,22 +74,60 @@ fn embed(phi: MatRef<'_, f64>, c: Option<MatRef<'_, f64>>, f: MatRef<'_, f64>, w
 /// map is the nearest neighbour of $[\Phi_2 \mid wF_2]$ among
 /// $[\Phi_1C^\top \mid wF_1]$, and the landmark vertices of shape 2 map to
 /// their landmarks. `phi_*` are orthonormal eigenbases (columns by
-/// frequency), `f_1`/`f_2` corresponding feature functions ($n_i\times q$).
+/// frequency), `features` = $[F_1, F_2]$ corresponding feature functions
+/// ($n_i\times q$), `descriptors` = $(A, B)$ the coefficients in `phi_1`,
+/// `phi_2` of corresponding descriptors ($\ge k_{\text{final}}$ rows, $p$
+/// columns) for [`AnchoredParams::descriptor_share`]. Returns the final map
+/// ($\Phi_2 C \approx \Pi_{21}\Phi_1$ on the samples) and `p2p_21`.
 ///
 /// # Errors
-/// [`AppsError::InvalidParameter`] on inconsistent sizes.
+/// [`AppsError::InvalidParameter`] on inconsistent sizes, or when the
+/// samples do not determine a map.
 pub fn anchored_zoomout(
     fmap_12: MatRef<'_, f64>,
     phi_1: MatRef<'_, f64>,
     phi_2: MatRef<'_, f64>,
-    f_1: MatRef<'_, f64>,
-    f_2: MatRef<'_, f64>,
+    features: [MatRef<'_, f64>; 2],
     landmarks: &[[u32; 2]],
     descriptors: Option<(MatRef<'_, f64>, MatRef<'_, f64>)>,
     params: &AnchoredParams,
 ) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
+    let [f_1, f_2] = features;
     let k0 = fmap_12.nrows();
     let k_final = params.k_final.min(phi_1.ncols()).min(phi_2.ncols()).max(k0);
+    let descriptors_fit = descriptors.is_none_or(|(a, b)| {
+        a.nrows() >= k_final && b.nrows() >= k_final && a.ncols() == b.ncols()
+    });
+    if fmap_12.ncols() != k0
+        || k0 > phi_1.ncols()
+        || k0 > phi_2.ncols()
+        || f_1.nrows() != phi_1.nrows()
+        || f_2.nrows() != phi_2.nrows()
+        || f_1.ncols() != f_2.ncols()
+        || params.step == 0
+        || !descriptors_fit
+        || landmarks
+            .iter()
+            .any(|p| p[0] as usize >= phi_1.nrows() || p[1] as usize >= phi_2.nrows())
+    {
+        return Err(AppsError::InvalidParameter {
+            name: "anchored zoomout",
+            reason: format!(
+                "start map {}×{}, bases {}×{} and {}×{}, features {}×{} and {}×{}, step {}, landmarks or descriptors out of range",
+                fmap_12.nrows(),
+                fmap_12.ncols(),
+                phi_1.nrows(),
+                phi_1.ncols(),
+                phi_2.nrows(),
+                phi_2.ncols(),
+                f_1.nrows(),
+                f_1.ncols(),
+                f_2.nrows(),
+                f_2.ncols(),
+                params.step
+            ),
+        });
+    }
     let w = params.feature_weight;
     let s1 = random_subset(phi_1.nrows(), params.samples, 1);
     let mut s2 = random_subset(phi_2.nrows(), params.samples, 2);
