@@ -37,6 +37,13 @@ use crate::fmap::{
 use crate::geodesic::{HeatGeodesics, HeatParams};
 use crate::pipeline::basis::SpectralBasis;
 
+/// Most correspondences turned into landmark descriptors and distance
+/// features: each adds `energies / descriptor_step` descriptor columns
+/// ($n$ values each) and a column of the embedding, so 900 given pairs would
+/// mean 45,000 descriptors; beyond this many they add little (the
+/// descriptors of nearby landmarks are nearly collinear).
+pub const MAX_LANDMARKS: usize = 50;
+
 /// Parameters of the anchored matcher.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnchoredMatchParams {
@@ -209,8 +216,17 @@ pub(super) fn anchored_match(
         }
     }
     let (s1, s2) = (unit_area(bases[0]), unit_area(bases[1]));
-    let l1: Vec<usize> = pairs.iter().map(|q| q[0] as usize).collect();
-    let l2: Vec<usize> = pairs.iter().map(|q| q[1] as usize).collect();
+    // At most MAX_LANDMARKS of the pairs (evenly spaced in the given order)
+    // become descriptors and distance features; all stay hard constraints.
+    let used: Vec<[u32; 2]> = if pairs.len() > MAX_LANDMARKS {
+        (0..MAX_LANDMARKS)
+            .map(|i| pairs[i * pairs.len() / MAX_LANDMARKS])
+            .collect()
+    } else {
+        pairs.to_vec()
+    };
+    let l1: Vec<usize> = used.iter().map(|q| q[0] as usize).collect();
+    let l2: Vec<usize> = used.iter().map(|q| q[1] as usize).collect();
     let (f1, f2) = (descriptors(&s1, &l1, p), descriptors(&s2, &l2, p));
     let (p1, p2) = (s1.phi.as_ref().subcols(0, k), s2.phi.as_ref().subcols(0, k));
     let project = |phi: MatRef<'_, f64>, m: &[f64], f: &Mat<f64>| -> Mat<f64> {
