@@ -271,6 +271,23 @@ fn a_mesh_against_a_permuted_copy_of_itself_matches_with_zero_error() {
     let m = match_meshes([&m1, &m2], &b1, &b2, &pairs, &MatchParams::default()).unwrap();
     let errors = geodesic_errors(&geo, area, &m.p2p_21, &truth).unwrap();
     assert!(mean(&errors) < 0.01, "anchored: {}", mean(&errors));
+    // More correspondences than become descriptors (MAX_LANDMARKS): all are
+    // still honoured, and the work stays bounded.
+    let many: Vec<[u32; 2]> = farthest_points(m2.positions(), &all, 0, 120)
+        .into_iter()
+        .map(|v| [truth_21[v] as u32, v as u32])
+        .collect();
+    let m = match_meshes([&m1, &m2], &b1, &b2, &many, &MatchParams::default()).unwrap();
+    assert!(
+        many.iter()
+            .all(|p| m.p2p_21[p[1] as usize] == p[0] as usize)
+    );
+    let errors = geodesic_errors(&geo, area, &m.p2p_21, &truth).unwrap();
+    assert!(
+        mean(&errors) < 0.01,
+        "anchored, 120 pairs: {}",
+        mean(&errors)
+    );
     // … and refuses a refinement on top, or being called without them.
     let icp = MatchParams {
         refine: Refine::Icp,
