@@ -224,26 +224,13 @@ fn weights_act_as_eq_10_says() {
     let pairs = pairs_of(&corr);
     let run = |name: &str, weights: Option<&str>| {
         let out = d.join(name);
-        let mut args = vec![
-            "couple",
-            s(&pa),
-            s(&pb),
-            "--corr",
-            s(&corr),
-            "--k",
-            "6",
-            "--k-prime",
-            "12",
-            "--out",
-            s(&out),
-            "--quiet",
-        ];
+        let mut extra = vec!["--k", "6", "--k-prime", "12"];
         let w = d.join(format!("{name}.txt"));
         if let Some(text) = weights {
             std::fs::write(&w, text).unwrap();
-            args.extend(["--weights", s(&w)]);
+            extra.extend(["--weights", s(&w)]);
         }
-        let r = cqhb(&args);
+        let r = couple(&pa, &pb, &corr, &out, &extra);
         assert_eq!(r.code, 0, "{name}: {}", r.stderr);
         out
     };
@@ -302,17 +289,7 @@ fn delta_functions_couple_like_their_points() {
     let spec = format!("{},{}", s(&d.join("f0.npy")), s(&d.join("f1.npy")));
     let (by_points, by_functions) = (d.join("points"), d.join("functions"));
     let common = ["--k", "6", "--k-prime", "12", "--quiet"];
-    let mut a = vec![
-        "couple",
-        s(&pa),
-        s(&pb),
-        "--corr",
-        s(&corr),
-        "--out",
-        s(&by_points),
-    ];
-    a.extend(common);
-    assert_eq!(cqhb(&a).code, 0);
+    assert_eq!(couple(&pa, &pb, &corr, &by_points, &common[..4]).code, 0);
     let mut b = vec![
         "couple",
         s(&pa),
