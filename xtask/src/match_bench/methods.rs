@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use cqhb_apps::SpectralBasis;
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes};
 use cqhb_mesh::TriMesh;
 
 /// What a matcher sees: nothing of the ground truth but the landmarks.
@@ -23,57 +23,23 @@ pub const K_PRIME: usize = 100;
 pub struct Method {
     pub name: &'static str,
     pub about: &'static str,
-    /// Eigenpairs the method uses (its share of the basis time).
+    /// Eigenpairs the method is given (and its share of the basis time).
     pub k_prime: usize,
-    pub run: fn(&Input<'_>, &str) -> Result<Vec<usize>>,
+    pub method: MatchMethod,
+    pub refine: Refine,
 }
 
-fn with_params(input: &Input<'_>, k_prime: usize, params: &MatchParams) -> Result<Vec<usize>> {
-    let (b1, b2) = (
-        input.basis_1.truncated(k_prime),
-        input.basis_2.truncated(k_prime),
-    );
-    Ok(match_shapes(&b1, &b2, input.landmarks, params)?.p2p_21)
-}
-
-pub fn eq19(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
-    let p = MatchParams {
-        method: MatchMethod::Coupled,
+/// `method` on `input`, with [`MatchParams`]' defaults otherwise, exactly
+/// as the CLI runs it; a name `anchored:key=value/…` overrides the anchored
+/// matcher's parameters (for scans).
+pub fn run(m: &Method, input: &Input<'_>) -> Result<Vec<usize>> {
+    let mut p = MatchParams {
+        method: m.method,
+        refine: m.refine,
         ..MatchParams::default()
     };
-    with_params(input, 40, &p)
-}
-
-pub fn laplacian(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
-    let p = MatchParams {
-        method: MatchMethod::Laplacian,
-        ..MatchParams::default()
-    };
-    with_params(input, 40, &p)
-}
-
-pub fn coupled_full(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
-    let p = MatchParams {
-        method: MatchMethod::CoupledFull,
-        ..MatchParams::default()
-    };
-    with_params(input, 40, &p)
-}
-
-pub fn laplacian_zoomout(input: &Input<'_>, _: &str) -> Result<Vec<usize>> {
-    let p = MatchParams {
-        method: MatchMethod::Laplacian,
-        refine: Refine::ZoomOut,
-        ..MatchParams::default()
-    };
-    with_params(input, 60, &p)
-}
-
-/// `cqhb match`'s default, exactly as the CLI runs it.
-pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
-    let mut p = MatchParams::default();
-    // `anchored:key=value/…` overrides parameters (for scans).
-    if let Some((_, spec)) = name.split_once(':') {
+    if let Some((_, spec)) = m.name.split_once(':') {
+        let name = m.name;
         for kv in spec.split('/') {
             let (key, value) = kv
                 .split_once('=')
@@ -99,12 +65,20 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
             }
         }
     }
-    let kf = p.anchored.zoomout.k_final;
+    // the anchored matcher gets exactly the eigenpairs of its final map
+    let k_prime = match m.method {
+        MatchMethod::Anchored => p.anchored.zoomout.k_final,
+        _ => m.k_prime,
+    };
     anyhow::ensure!(
-        kf <= K_PRIME,
-        "{name}: kf above the {K_PRIME} eigenpairs computed"
+        k_prime <= K_PRIME,
+        "{}: {k_prime} eigenpairs, above the {K_PRIME} computed",
+        m.name
     );
-    let (b1, b2) = (input.basis_1.truncated(kf), input.basis_2.truncated(kf));
+    let (b1, b2) = (
+        input.basis_1.truncated(k_prime),
+        input.basis_2.truncated(k_prime),
+    );
     Ok(match_meshes([input.mesh_1, input.mesh_2], &b1, &b2, input.landmarks, &p)?.p2p_21)
 }
 
@@ -112,39 +86,44 @@ pub fn anchored(input: &Input<'_>, name: &str) -> Result<Vec<usize>> {
 pub const METHODS: &[Method] = &[
     Method {
         name: "anchored",
-        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks appended to the embedding the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
-        k_prime: 100,
-        run: anchored,
+        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks appended to the embedding, the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
+        k_prime: K_PRIME,
+        method: MatchMethod::Anchored,
+        refine: Refine::None,
     },
     Method {
         name: "eq19",
         about: "the paper's: coupled bases (k' = 40), diagonal map (eq. 19), landmark heat kernels",
         k_prime: 40,
-        run: eq19,
+        method: MatchMethod::Coupled,
+        refine: Refine::None,
     },
     Method {
         name: "laplacian",
         about: "eq. 18 in the Laplacian eigenbasis, Laplacian + descriptor commutativity, landmark heat kernels",
         k_prime: 40,
-        run: laplacian,
+        method: MatchMethod::Laplacian,
+        refine: Refine::None,
     },
     Method {
         name: "coupled-full",
         about: "eq. 18 in coupled bases, descriptor commutativity, landmark heat kernels",
         k_prime: 40,
-        run: coupled_full,
+        method: MatchMethod::CoupledFull,
+        refine: Refine::None,
     },
     Method {
         name: "laplacian+zoomout",
         about: "`laplacian`, then ZoomOut 20 → 60",
         k_prime: 60,
-        run: laplacian_zoomout,
+        method: MatchMethod::Laplacian,
+        refine: Refine::ZoomOut,
     },
 ];
 
 /// A method by name; `anchored:key=value/…` is the default matcher with
 /// parameters overridden (k, kf, step, samples, w, energies, dstep, alpha,
-/// beta), for scans.
+/// beta, share, dshare, tf), for scans.
 pub fn find(name: &str) -> Option<&'static Method> {
     if let Some(m) = METHODS.iter().find(|m| m.name == name) {
         return Some(m);
@@ -152,11 +131,10 @@ pub fn find(name: &str) -> Option<&'static Method> {
     let (base, _) = name.split_once(':')?;
     let m = METHODS
         .iter()
-        .find(|m| m.name == base && base == "anchored")?;
+        .find(|m| m.name == base && m.method == MatchMethod::Anchored)?;
     Some(Box::leak(Box::new(Method {
         name: Box::leak(name.to_string().into_boxed_str()),
         about: "`anchored` with the parameters of its name",
-        k_prime: K_PRIME,
-        run: m.run,
+        ..*m
     })))
 }

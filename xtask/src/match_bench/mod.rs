@@ -230,7 +230,7 @@ pub fn run(args: &[String]) -> Result<()> {
         let mut line = format!("[{}/{}] {}:", p + 1, pairs.len(), pair.label());
         for (m, (_, out)) in o.methods.iter().zip(results.iter_mut()) {
             let t = Instant::now();
-            let p2p = (m.run)(&input, m.name)
+            let p2p = methods::run(m, &input)
                 .with_context(|| format!("{} on {}", m.name, pair.label()))?;
             let seconds = t.elapsed().as_secs_f64()
                 + basis_share(&s1, m.k_prime)
