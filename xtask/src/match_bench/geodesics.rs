@@ -73,6 +73,11 @@ impl TruthDistances {
         Ok(Self { column, d })
     }
 
+    /// The distance (÷ √area) from `source` (one of the sources) to `v`.
+    fn distance(&self, source: u32, v: usize) -> Option<f64> {
+        self.column.get(&source).map(|&j| self.d[(v, j)])
+    }
+
     /// Per truth row `[t, x]`: $d_1(\text{p2p}_{21}(x), t)/\sqrt{A_1}$.
     pub fn errors(&self, p2p_21: &[usize], truth: &[[u32; 2]]) -> Result<Vec<f64>> {
         truth
@@ -110,37 +115,34 @@ pub struct Validation {
 }
 
 /// Compares the heat method with exact distances from `count` spread
-/// sources of `path`'s mesh (the Python venv's `pygeodesic`).
+/// sources of `path`'s mesh (the Python venv's `pygeodesic`, cached under
+/// `heat-check/FOLDER` apart from the scoring distances).
 pub fn validate(
     python: &std::path::Path,
     path: &std::path::Path,
+    folder: &str,
     mesh: &TriMesh,
     basis: &SpectralBasis,
     count: usize,
 ) -> Result<Validation> {
     let n = mesh.n_vertices();
     let sources: Vec<usize> = (0..count).map(|i| i * n / count).collect();
-    let dir = cqhb_testdata::workspace_root().join("target/match-bench-geodesics");
-    std::fs::create_dir_all(&dir)?;
-    let list = dir.join("sources.txt");
-    let out = dir.join("exact.npy");
-    let text: String = sources.iter().map(|s| format!("{s}\n")).collect();
-    std::fs::write(&list, text)?;
-    run_exact(python, path, &list, &out)?;
-    let bytes = std::fs::read(&out)?;
-    let (shape, exact) = cqhb_io::npy::decode(&bytes).context("exact.npy: not a float64 array")?;
-    anyhow::ensure!(
-        shape == [count, n],
-        "exact.npy has shape {shape:?}, expected [{count}, {n}]"
-    );
+    let as_u32: Vec<u32> = sources.iter().map(|&v| v as u32).collect();
+    let exact = TruthDistances::exact(
+        python,
+        path,
+        &format!("heat-check/{folder}"),
+        basis,
+        &as_u32,
+    )?;
     let geo = HeatGeodesics::new(mesh, &basis.laplacian, &HeatParams::default())?;
     let heat = geo.distances(&sources)?;
     let scale = 1.0 / basis.laplacian.mass.total().sqrt();
     let (mut sum, mut near, mut near_n, mut rel, mut rel_n, mut max) =
         (0.0, 0.0, 0usize, 0.0, 0usize, 0.0f64);
-    for s in 0..count {
+    for (s, &source) in as_u32.iter().enumerate() {
         for v in 0..n {
-            let e = exact[s * n + v] * scale;
+            let e = exact.distance(source, v).context("validation source")?;
             let h = heat[(v, s)] * scale;
             if !e.is_finite() {
                 continue;

@@ -156,6 +156,18 @@ pub struct PairResult {
     pub errors: Vec<f64>,
 }
 
+impl PairResult {
+    fn new(pair: &pairs::Pair, errors: Vec<f64>, seconds: f64) -> Self {
+        Self {
+            pair: pair.label(),
+            isometric: pair.isometric(),
+            summary: metrics::summarize(&errors),
+            seconds,
+            errors,
+        }
+    }
+}
+
 /// The eigensolve seconds of a method that uses `k_prime` of the
 /// [`methods::K_PRIME`] pairs computed: the measured time scaled by
 /// `k_prime / K_PRIME` (Lanczos cost grows about linearly in the pairs at
@@ -196,14 +208,14 @@ pub fn run(args: &[String]) -> Result<()> {
             shape(pair.folder, &pair.name_2)?,
         );
         let full_truth = pairs::truth(&o.data, pair, s1.mesh.n_vertices(), s2.mesh.n_vertices())?;
-        let truth = full_truth.clone();
+        let landmarks = pairs::landmarks(&full_truth, o.landmarks);
         let key = (pair.folder.to_string(), pair.name_1.clone());
         // Isometric pairs are scored on every ISO_ROW_STEP-th row: exact
         // geodesics from all 5,000 rows would cost ~7 min per MESH_1.
         let truth: Vec<[u32; 2]> = if pair.isometric() {
-            truth.iter().step_by(ISO_ROW_STEP).copied().collect()
+            full_truth.iter().step_by(ISO_ROW_STEP).copied().collect()
         } else {
-            truth
+            full_truth
         };
         if distances.as_ref().is_none_or(|(k, _)| *k != key) {
             let sources: Vec<u32> = truth.iter().map(|t| t[0]).collect();
@@ -219,7 +231,6 @@ pub fn run(args: &[String]) -> Result<()> {
             ));
         }
         let dist = &distances.as_ref().map(|d| &d.1).context("distances")?;
-        let landmarks = pairs::landmarks(&full_truth, o.landmarks);
         let input = Input {
             mesh_1: &s1.mesh,
             mesh_2: &s2.mesh,
@@ -235,23 +246,15 @@ pub fn run(args: &[String]) -> Result<()> {
             let seconds = t.elapsed().as_secs_f64()
                 + basis_share(&s1, m.k_prime)
                 + basis_share(&s2, m.k_prime);
-            let errors = dist.errors(&p2p, &truth)?;
-            let summary = metrics::summarize(&errors);
-            line += &format!(" {} {:.4}", m.name, summary.mean);
-            out.push(PairResult {
-                pair: pair.label(),
-                isometric: pair.isometric(),
-                summary,
-                seconds,
-                errors,
-            });
+            let r = PairResult::new(pair, dist.errors(&p2p, &truth)?, seconds);
+            line += &format!(" {} {:.4}", m.name, r.summary.mean);
+            out.push(r);
         }
         if let Some(worker) = pyfm.as_mut() {
             let variants = worker.run(&s1.path, &s2.path, &landmarks)?;
             for (name, p2p, seconds) in variants {
-                let errors = dist.errors(&p2p, &truth)?;
-                let summary = metrics::summarize(&errors);
-                line += &format!(" {name} {:.4}", summary.mean);
+                let r = PairResult::new(pair, dist.errors(&p2p, &truth)?, seconds);
+                line += &format!(" {name} {:.4}", r.summary.mean);
                 let slot = match pyfm_results.iter().position(|(n, _)| *n == name) {
                     Some(i) => i,
                     None => {
@@ -259,13 +262,7 @@ pub fn run(args: &[String]) -> Result<()> {
                         pyfm_results.len() - 1
                     }
                 };
-                pyfm_results[slot].1.push(PairResult {
-                    pair: pair.label(),
-                    isometric: pair.isometric(),
-                    summary,
-                    seconds,
-                    errors,
-                });
+                pyfm_results[slot].1.push(r);
             }
         }
         println!("{line}");
@@ -282,7 +279,12 @@ pub fn run(args: &[String]) -> Result<()> {
     {
         let s = shape(pair.folder, &pair.name_1)?;
         heat.push(geodesics::validate(
-            &python, &s.path, &s.mesh, &s.basis, 20,
+            &python,
+            &s.path,
+            pair.folder,
+            &s.mesh,
+            &s.basis,
+            20,
         )?);
     }
     let mut rows: Vec<report::Row> = Vec::new();
@@ -324,7 +326,7 @@ pub fn geodesic_check(args: &[String]) -> Result<()> {
     for rel in args {
         let (folder, name) = rel.rsplit_once('/').context("REL: folder/name")?;
         let s = load(&data, folder, name)?;
-        let v = geodesics::validate(&python, &s.path, &s.mesh, &s.basis, 20)?;
+        let v = geodesics::validate(&python, &s.path, folder, &s.mesh, &s.basis, 20)?;
         println!("{}", serde_json::to_string(&v)?);
     }
     Ok(())

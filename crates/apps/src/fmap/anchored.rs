@@ -7,7 +7,7 @@
 use faer::{Mat, MatRef};
 
 use super::nearest_neighbors;
-use super::refine::least_squares;
+use super::refine::{least_squares, rows};
 use crate::error::AppsError;
 use crate::sample::random_subset;
 
@@ -48,10 +48,6 @@ impl Default for AnchoredParams {
             descriptor_share: 0.0,
         }
     }
-}
-
-fn rows(m: MatRef<'_, f64>, idx: &[usize]) -> Mat<f64> {
-    Mat::from_fn(idx.len(), m.ncols(), |i, j| m[(idx[i], j)])
 }
 
 /// `[Φ Cᵀ | w F]` or `[Φ | w F]`.

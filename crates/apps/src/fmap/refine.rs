@@ -87,6 +87,11 @@ impl Default for ZoomOutParams {
     }
 }
 
+/// The rows `idx` of `m`, in that order.
+pub(super) fn rows(m: MatRef<'_, f64>, idx: &[usize]) -> Mat<f64> {
+    Mat::from_fn(idx.len(), m.ncols(), |i, j| m[(idx[i], j)])
+}
+
 /// $\arg\min_C\lVert A C - B\rVert_F$ by the normal equations (`a` has
 /// many more rows than columns and full column rank on a vertex sample);
 /// `name` names the parameter to blame when it has not.
@@ -147,9 +152,6 @@ pub fn zoomout(
     if let Some(count) = params.samples {
         let s1 = random_subset(phi_1.nrows(), count, 1);
         let s2 = random_subset(phi_2.nrows(), count, 2);
-        let rows = |phi: MatRef<'_, f64>, idx: &[usize]| {
-            Mat::from_fn(idx.len(), phi.ncols(), |i, j| phi[(idx[i], j)])
-        };
         let (p1, p2) = (rows(phi_1, &s1), rows(phi_2, &s2));
         while k < k_final {
             let near = p2p_from_fmap(c.as_ref(), p1.subcols(0, k), p2.subcols(0, k));
