@@ -9,7 +9,6 @@
 use std::time::Instant;
 
 use anyhow::Result;
-use cqhb_apps::SpectralBasis;
 use cqhb_apps::fmap::off_diagonal_ratio;
 use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes};
 use cqhb_apps::pipeline::subsample;
@@ -20,6 +19,9 @@ use serde_json::json;
 use crate::args::{MatchArgs, MethodArg, RefineArg};
 use crate::cmd_couple::{compute_bases, index_base, read_named, read_pairs_spec, validate_options};
 use crate::input_error;
+
+/// `--refine zoomout`'s final map size when `--zoomout-k` is not given.
+const ZOOMOUT_K: usize = 60;
 
 pub fn run(args: MatchArgs) -> Result<()> {
     let t0 = Instant::now();
@@ -44,7 +46,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
             .zoomout
             .k_final
     } else {
-        cqhb_apps::fmap::ZoomOutParams::default().k_final.min(60)
+        ZOOMOUT_K
     });
     if matches!(refine, Refine::ZoomOut) || anchored {
         if zoomout_k < opts.params.k() {
@@ -113,14 +115,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         },
         ..MatchParams::default()
     };
-    let basis_refs: [&SpectralBasis; 2] = [&bases[0], &bases[1]];
-    let m = match_meshes(
-        [&m1.1, &m2.1],
-        basis_refs[0],
-        basis_refs[1],
-        &pairs,
-        &params,
-    )?;
+    let m = match_meshes([&m1.1, &m2.1], &bases[0], &bases[1], &pairs, &params)?;
     if let Some(c) = &m.coupled
         && !c.info.converged
     {
