@@ -159,16 +159,10 @@ fn landmark_distances(
     Ok(d)
 }
 
-/// What [`anchored_match`] returns: (initial $k\times k$ `fmap_12`, its
-/// point map, final `fmap_12`, final `p2p_21`, the refinement check), the
-/// maps in the unit-area eigenbases.
-pub(super) type Anchored = (
-    Mat<f64>,
-    Vec<usize>,
-    Mat<f64>,
-    Vec<usize>,
-    super::RefinementCheck,
-);
+/// What [`anchored_match`] returns: (initial $k\times k$ `fmap_12`, final
+/// `fmap_12`, final `p2p_21`, the refinement check), the maps in the
+/// unit-area eigenbases.
+pub(super) type Anchored = (Mat<f64>, Mat<f64>, Vec<usize>, super::RefinementCheck);
 
 /// [`super::RefinementCheck`]'s measure of `p2p_21`.
 fn distance_distortion(g1: &Mat<f64>, g2: &Mat<f64>, mass_2: &[f64], p2p_21: &[usize]) -> f64 {
@@ -274,5 +268,5 @@ pub(super) fn anchored_match(
         after,
         improved: after <= before,
     };
-    Ok((c0, p2p0, c, p2p, check))
+    Ok((c0, c, p2p, check))
 }

@@ -237,7 +237,7 @@ pub fn match_meshes(
         });
     }
     let t = Instant::now();
-    let (initial, _, fmap_12, p2p_21, check) =
+    let (initial, fmap_12, p2p_21, check) =
         anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
     Ok(Match {
         p2p_21,
