@@ -61,6 +61,7 @@ pub fn run(m: &Method, input: &Input<'_>) -> Result<Vec<usize>> {
                 "share" => a.zoomout.landmark_share = v,
                 "dshare" => a.zoomout.descriptor_share = v,
                 "tf" => a.distance_time_factor = v,
+                "sshare" => a.signature_share = v,
                 other => anyhow::bail!("{name}: unknown parameter {other:?}"),
             }
         }

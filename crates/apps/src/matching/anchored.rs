@@ -12,8 +12,10 @@
 //! 3. `fmap_12` ($k\times k$) by eq. 18 with descriptor commutativity and
 //!    the resolvent Laplacian mask ([`crate::fmap::solve_fmap`]).
 //! 4. [`crate::fmap::anchored_zoomout`] to $k_{\text{final}}$, with the
-//!    geodesic distances from the landmarks (÷ √area, heat method) as the
-//!    feature block, the landmarks as hard constraints, and each growing
+//!    geodesic distances from the landmarks (÷ √area, heat method) and the
+//!    wave kernel signatures as the feature block
+//!    ([`AnchoredMatchParams::signature_share`]), the landmarks as hard
+//!    constraints, and each growing
 //!    map fitted to the point map *and* to the descriptors (their
 //!    preservation $\lVert CA - B\rVert^2$, which plain ZoomOut drops
 //!    after the first map).
@@ -24,7 +26,9 @@
 //! no longer constrain the map once the basis grows. Distances from
 //! corresponding landmarks are functions that correspond on *any* pair,
 //! isometric or not, up to the metric distortion; appended to the
-//! embedding they keep every nearest-neighbour query near the right part.
+//! embedding they keep every nearest-neighbour query near the right part;
+//! the signatures beside them keep it on the right part where the pair
+//! stretches.
 
 use faer::{Mat, MatRef};
 
@@ -67,6 +71,19 @@ pub struct AnchoredMatchParams {
     /// that round-off turns their gradient's direction to noise
     /// (`cargo xtask geodesic-check`).
     pub distance_time_factor: f64,
+    /// The wave kernel signatures' share of the refinement's feature block:
+    /// they are appended to the landmark distances, scaled so that their
+    /// spread (area-weighted variance, summed over columns and both
+    /// shapes) is this multiple of the distances'. Default 1: the two kinds
+    /// of evidence weigh alike. 0 leaves the distances alone.
+    ///
+    /// Why: the distances from the landmarks are metric, so where a
+    /// non-isometric pair stretches (a gorilla's short legs against a
+    /// man's long ones) they send a vertex to the point at the same
+    /// distance — the man's shin for the gorilla's foot; the signature is
+    /// local shape and says "foot". The signature alone cannot tell left
+    /// from right, the distances can.
+    pub signature_share: f64,
 }
 
 impl Default for AnchoredMatchParams {
@@ -88,6 +105,7 @@ impl Default for AnchoredMatchParams {
                 descriptor_share: 1.0,
             },
             distance_time_factor: 10.0,
+            signature_share: 1.0,
         }
     }
 }
@@ -110,8 +128,8 @@ fn unit_area(b: &SpectralBasis) -> UnitArea {
 }
 
 /// Wave kernel signatures and landmark wave kernels, each column of unit
-/// $D/A$-norm.
-fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> Mat<f64> {
+/// $D/A$-norm, and the number of signature columns (the first ones).
+fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> (Mat<f64>, usize) {
     let (e, sigma) = wave_energies(&s.evals, p.energies);
     let e: Vec<f64> = e.into_iter().step_by(p.descriptor_step.max(1)).collect();
     let w = wave_kernel_signature(&s.evals, s.phi.as_ref(), &e, sigma);
@@ -134,7 +152,57 @@ fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> Ma
             }
         }
     }
-    f
+    let n_wks = w.ncols();
+    (f, n_wks)
+}
+
+/// Area-weighted variance of each column of `m`, summed.
+fn spread(m: MatRef<'_, f64>, mass: &[f64]) -> f64 {
+    let total: f64 = mass.iter().sum();
+    (0..m.ncols())
+        .map(|j| {
+            let mean = (0..m.nrows()).map(|i| mass[i] * m[(i, j)]).sum::<f64>() / total;
+            (0..m.nrows())
+                .map(|i| mass[i] * (m[(i, j)] - mean).powi(2))
+                .sum::<f64>()
+                / total
+        })
+        .sum()
+}
+
+/// The refinement's feature blocks $[G_i \mid sW_i]$: the landmark
+/// distances $G_i$ and the signatures $W_i$, with one scale $s$ for both
+/// shapes such that $s^2\,\mathrm{spread}(W) = $ `share` ·
+/// $\mathrm{spread}(G)$, spreads summed over the two shapes
+/// ([`AnchoredMatchParams::signature_share`]).
+fn signature_features(
+    distances: [&Mat<f64>; 2],
+    signatures: [&MatRef<'_, f64>; 2],
+    mass: [&[f64]; 2],
+    share: f64,
+) -> [Mat<f64>; 2] {
+    let sg = spread(distances[0].as_ref(), mass[0]) + spread(distances[1].as_ref(), mass[1]);
+    let sw = spread(*signatures[0], mass[0]) + spread(*signatures[1], mass[1]);
+    let scale = if share > 0.0 && sw > 0.0 {
+        (share * sg / sw).sqrt()
+    } else {
+        0.0
+    };
+    let cols = if scale > 0.0 {
+        signatures[0].ncols()
+    } else {
+        0
+    };
+    std::array::from_fn(|s| {
+        let (g, w) = (distances[s], signatures[s]);
+        Mat::from_fn(g.nrows(), g.ncols() + cols, |i, j| {
+            if j < g.ncols() {
+                g[(i, j)]
+            } else {
+                scale * w[(i, j - g.ncols())]
+            }
+        })
+    })
 }
 
 /// Geodesic distances ÷ √area from each landmark (heat method), $n\times l$.
@@ -221,7 +289,7 @@ pub(super) fn anchored_match(
     };
     let l1: Vec<usize> = used.iter().map(|q| q[0] as usize).collect();
     let l2: Vec<usize> = used.iter().map(|q| q[1] as usize).collect();
-    let (f1, f2) = (descriptors(&s1, &l1, p), descriptors(&s2, &l2, p));
+    let ((f1, n_wks), (f2, _)) = (descriptors(&s1, &l1, p), descriptors(&s2, &l2, p));
     let (p1, p2) = (s1.phi.as_ref().subcols(0, k), s2.phi.as_ref().subcols(0, k));
     let project = |phi: MatRef<'_, f64>, m: &[f64], f: &Mat<f64>| -> Mat<f64> {
         let df = Mat::from_fn(f.nrows(), f.ncols(), |i, j| m[i] * f[(i, j)]);
@@ -247,6 +315,15 @@ pub(super) fn anchored_match(
     let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
     let g1 = landmark_distances(meshes[0], bases[0], &l1, p.distance_time_factor)?;
     let g2 = landmark_distances(meshes[1], bases[1], &l2, p.distance_time_factor)?;
+    let features = signature_features(
+        [&g1, &g2],
+        [
+            &f1.as_ref().subcols(0, n_wks),
+            &f2.as_ref().subcols(0, n_wks),
+        ],
+        [&s1.mass, &s2.mass],
+        p.signature_share,
+    );
     // the descriptors' coefficients up to k_final, for descriptor preservation
     let (da, db) = (
         project(s1.phi.as_ref().subcols(0, kf), &s1.mass, &f1),
@@ -256,7 +333,7 @@ pub(super) fn anchored_match(
         c0.as_ref(),
         s1.phi.as_ref().subcols(0, kf),
         s2.phi.as_ref().subcols(0, kf),
-        [g1.as_ref(), g2.as_ref()],
+        [features[0].as_ref(), features[1].as_ref()],
         pairs,
         Some((da.as_ref(), db.as_ref())),
         &p.zoomout,
@@ -269,4 +346,41 @@ pub(super) fn anchored_match(
         improved: after <= before,
     };
     Ok((c0, c, p2p, check))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The signature block's spread is `share` times the distances', on the
+    /// two shapes together; the distances pass through unchanged; share 0
+    /// leaves the distances alone.
+    #[test]
+    fn signatures_are_scaled_to_their_share_of_the_spread() {
+        let mut rng = cqhb_mesh::synthetic::Rng::new(3);
+        let mut g = |r: usize, c: usize, s: f64| Mat::from_fn(r, c, |_, _| s * rng.normal() + 1.0);
+        let (g1, g2) = (g(40, 3, 0.3), g(50, 3, 0.2));
+        let (w1, w2) = (g(40, 5, 7.0), g(50, 5, 9.0));
+        let m1: Vec<f64> = (0..40).map(|i| 1.0 + (i % 3) as f64).collect();
+        let m2: Vec<f64> = (0..50).map(|i| 2.0 + (i % 5) as f64).collect();
+        let sg = spread(g1.as_ref(), &m1) + spread(g2.as_ref(), &m2);
+        for share in [0.5, 1.0, 2.0] {
+            let [f1, f2] =
+                signature_features([&g1, &g2], [&w1.as_ref(), &w2.as_ref()], [&m1, &m2], share);
+            assert_eq!((f1.ncols(), f2.ncols()), (8, 8));
+            let sw =
+                spread(f1.as_ref().subcols(3, 5), &m1) + spread(f2.as_ref().subcols(3, 5), &m2);
+            assert!(
+                (sw / sg - share).abs() < 1e-12,
+                "share {share}: {}",
+                sw / sg
+            );
+            assert_eq!(f1.as_ref().subcols(0, 3), g1.as_ref());
+            // one scale for both shapes: the block is a multiple of the signatures
+            let r = f2[(7, 4)] / w2[(7, 1)];
+            assert!((f1[(3, 6)] / w1[(3, 3)] - r).abs() < 1e-12 * r);
+        }
+        let [f1, _] = signature_features([&g1, &g2], [&w1.as_ref(), &w2.as_ref()], [&m1, &m2], 0.0);
+        assert_eq!(f1, g1);
+    }
 }
