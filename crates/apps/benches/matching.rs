@@ -3,12 +3,14 @@
 //! (eq. 19) and sampled ZoomOut to 60 — the issue's "two 5K-vertex meshes
 //! in ≤ 1.5 s on 2 cores". On TOSCA `8_man_01` ↔ `8_gorilla_01` (5,000
 //! vertices each) when the shared data is there, else on the demo pair at
-//! icosphere level 5 (10,242 vertices each, twice the size).
+//! icosphere level 5 (10,242 vertices each, twice the size). And the
+//! default matcher (`MatchMethod::Anchored`, k' = 100) end to end, as
+//! `cqhb match` runs it, from the same points.
 #![allow(missing_docs, clippy::unwrap_used, clippy::print_stderr)]
 
 use std::time::Duration;
 
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes, match_shapes};
 use cqhb_apps::sample::farthest_points;
 use cqhb_apps::{BasisParams, SpectralBasis};
 use cqhb_mesh::TriMesh;
@@ -74,6 +76,18 @@ fn bench(c: &mut Criterion) {
     );
     g.bench_function(format!("{name}/match_only_coupled_zoomout"), |b| {
         b.iter(|| match_shapes(&b1, &b2, &pairs, &params).unwrap())
+    });
+    let anchored = MatchParams::default();
+    g.bench_function(format!("{name}/end_to_end_anchored"), |b| {
+        b.iter(|| {
+            let p = BasisParams::new(anchored.anchored.zoomout.k_final);
+            let (b1, b2) = std::thread::scope(|s| {
+                let h = s.spawn(|| SpectralBasis::compute(&m1, &p, 0).unwrap());
+                let b2 = SpectralBasis::compute(&m2, &p, 1).unwrap();
+                (h.join().unwrap(), b2)
+            });
+            match_meshes([&m1, &m2], &b1, &b2, &pairs, &anchored).unwrap()
+        })
     });
     g.finish();
 }

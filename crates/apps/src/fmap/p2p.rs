@@ -32,12 +32,17 @@ pub fn nearest_neighbors(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> V
     let norms: Vec<f64> = (0..n)
         .map(|i| (0..points.ncols()).map(|j| points[(i, j)].powi(2)).sum())
         .collect();
-    let mut best = vec![(0usize, f64::INFINITY); m];
+    // per query: the least ‖p‖² − 2q·p so far and its point, in two arrays
+    // so that the update below is a branch-free select the compiler
+    // vectorizes
+    let mut best_d = vec![f64::INFINITY; m];
+    let mut best_i = vec![0usize; m];
     let mut tile = Mat::<f64>::zeros(QUERY_TILE, POINT_TILE);
     let mut q0 = 0;
     while q0 < m {
         let qm = QUERY_TILE.min(m - q0);
         let q = queries.subrows(q0, qm);
+        let (bd, bi) = (&mut best_d[q0..q0 + qm], &mut best_i[q0..q0 + qm]);
         let mut p0 = 0;
         while p0 < n {
             let pn = POINT_TILE.min(n - p0);
@@ -52,19 +57,24 @@ pub fn nearest_neighbors(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> V
             );
             for c in 0..pn {
                 let norm = norms[p0 + c];
-                let col = t.rb().col(c);
-                for r in 0..qm {
-                    let d = norm - 2.0 * col[r];
-                    if d < best[q0 + r].1 {
-                        best[q0 + r] = (p0 + c, d);
-                    }
+                let col = t
+                    .rb()
+                    .col(c)
+                    .try_as_col_major()
+                    .expect("tile columns are contiguous")
+                    .as_slice();
+                for ((d, i), &x) in bd.iter_mut().zip(bi.iter_mut()).zip(col) {
+                    let v = norm - 2.0 * x;
+                    let better = v < *d;
+                    *d = if better { v } else { *d };
+                    *i = if better { p0 + c } else { *i };
                 }
             }
             p0 += pn;
         }
         q0 += qm;
     }
-    best.into_iter().map(|(i, _)| i).collect()
+    best_i
 }
 
 /// `p2p_21` from `fmap_12` ($k_2\times k_1$): vertex $i$ of shape 2 goes to

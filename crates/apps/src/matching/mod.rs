@@ -28,8 +28,9 @@ use crate::sample::random_subset;
 pub enum MatchMethod {
     /// The default ([`anchored`]): wave-kernel descriptors, eq. 18 with
     /// descriptor commutativity in the unit-area eigenbases, then ZoomOut
-    /// anchored at the correspondences by their geodesic distances. Needs
-    /// the meshes: [`match_meshes`].
+    /// anchored at the correspondences by their geodesic distances, with
+    /// the wave kernel signatures beside them. Needs the meshes:
+    /// [`match_meshes`].
     #[default]
     Anchored,
     /// The paper's: couple the bases with the correspondences, then eq. 19
