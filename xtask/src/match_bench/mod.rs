@@ -1,10 +1,12 @@
-//! `cargo xtask match-bench [--pairs noniso|iso|all] [--landmarks L]
+//! `cargo xtask match-bench [--pairs noniso|iso|held-out|all] [--landmarks L]
 //! [--pyfm] [--methods a,b,…] [--data DIR] [--out DIR]`: the matching
 //! leaderboard.
 //!
 //! Every method ([`methods::METHODS`]) runs on every man → gorilla pair of
-//! `tosca-noniso` (7 × 5) and every within-class pair of `tosca-iso` (each
-//! class's first pose → each other pose), given only `L` ground-truth rows
+//! `tosca-noniso` (7 × 5), every within-class pair of `tosca-iso` (each
+//! class's first pose → each other pose) and, held out, every gorilla → man
+//! pair of `tosca-noniso` (the 35 non-isometric pairs reversed: the
+//! defaults were chosen on the first two sets only), given only `L` ground-truth rows
 //! $r = i\lfloor N/L\rfloor$ as correspondences. Each map `p2p_21` is scored
 //! over all $N$ rows by the geodesic distance on MESH_1 between the matched
 //! and the true vertex, divided by √area of MESH_1 ([`geodesics`]). The
@@ -27,10 +29,10 @@ use cqhb_apps::pipeline::{BasisParams, compute_bases};
 use cqhb_mesh::TriMesh;
 
 use methods::{Input, METHODS, Method};
-use pairs::PairSet;
+use pairs::{PairSet, Set};
 
 /// Isometric pairs are scored on every this-many-th ground-truth row (1,000
-/// of 5,000); non-isometric pairs on all 900.
+/// of 5,000); non-isometric and held-out pairs on all 900.
 pub const ISO_ROW_STEP: usize = 5;
 
 /// Landmarks given to every matcher by default (the protocol).
@@ -66,7 +68,7 @@ fn parse(args: &[String]) -> Result<Options> {
         match a.as_str() {
             "--data" => data = Some(value("a folder")?.into()),
             "--out" => out = Some(value("a folder")?.into()),
-            "--pairs" => set = PairSet::parse(&value("noniso, iso or all")?)?,
+            "--pairs" => set = PairSet::parse(&value("noniso, iso, held-out or all")?)?,
             "--landmarks" => {
                 let v = value("a count")?;
                 landmarks = v
@@ -78,7 +80,7 @@ fn parse(args: &[String]) -> Result<Options> {
             "--methods" => names = Some(value("a comma-separated list")?),
             "--pyfm" => pyfm = true,
             other => bail!(
-                "unknown option {other:?}; usage: cargo xtask match-bench [--pairs noniso|iso|all] [--landmarks L] [--pyfm] [--methods a,b] [--data DIR] [--out DIR]"
+                "unknown option {other:?}; usage: cargo xtask match-bench [--pairs noniso|iso|held-out|all] [--landmarks L] [--pyfm] [--methods a,b] [--data DIR] [--out DIR]"
             ),
         }
     }
@@ -147,7 +149,7 @@ fn load(data: &Path, folder: &str, name: &str) -> Result<Shape> {
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct PairResult {
     pub pair: String,
-    pub isometric: bool,
+    pub set: Set,
     pub summary: metrics::Summary,
     /// Matching seconds plus both shapes' eigenbasis seconds (scaled to the
     /// eigenpairs the method uses, see [`basis_share`]).
@@ -160,7 +162,7 @@ impl PairResult {
     fn new(pair: &pairs::Pair, errors: Vec<f64>, seconds: f64) -> Self {
         Self {
             pair: pair.label(),
-            isometric: pair.isometric(),
+            set: pair.set,
             summary: metrics::summarize(&errors),
             seconds,
             errors,
@@ -212,7 +214,7 @@ pub fn run(args: &[String]) -> Result<()> {
         let key = (pair.folder.to_string(), pair.name_1.clone());
         // Isometric pairs are scored on every ISO_ROW_STEP-th row: exact
         // geodesics from all 5,000 rows would cost ~7 min per MESH_1.
-        let truth: Vec<[u32; 2]> = if pair.isometric() {
+        let truth: Vec<[u32; 2]> = if pair.set == Set::Isometric {
             full_truth.iter().step_by(ISO_ROW_STEP).copied().collect()
         } else {
             full_truth
@@ -270,12 +272,9 @@ pub fn run(args: &[String]) -> Result<()> {
     // How far `cqhb eval`'s heat-method distances are from the exact ones
     // used here, on the first MESH_1 of each set.
     let mut heat = Vec::new();
-    for pair in [
-        pairs.iter().find(|p| !p.isometric()),
-        pairs.iter().find(|p| p.isometric()),
-    ]
-    .into_iter()
-    .flatten()
+    for pair in Set::ALL
+        .into_iter()
+        .filter_map(|set| pairs.iter().find(|p| p.set == set))
     {
         let s = shape(pair.folder, &pair.name_1)?;
         heat.push(geodesics::validate(

@@ -1,17 +1,47 @@
-//! The benchmark's pairs: every man → gorilla pair of `tosca-noniso` and
-//! every within-class pair (first pose → each other pose) of `tosca-iso`,
-//! with their ground truth and the landmark rows given to the matchers.
+//! The benchmark's pairs: every man → gorilla pair of `tosca-noniso`, every
+//! within-class pair (first pose → each other pose) of `tosca-iso`, and the
+//! held-out set, every gorilla → man pair of `tosca-noniso` (the
+//! non-isometric pairs reversed), with their ground truth and the landmark
+//! rows given to the matchers.
 
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use cqhb_mesh::corr::{IndexBase, pairs_from_lists, read_index_list};
 
-/// Which pairs to run.
+/// The set a pair belongs to; each gets its own table and curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Set {
+    /// `tosca-noniso`, man → gorilla: MESH_1 is the man.
+    NonIsometric,
+    /// `tosca-iso`, first pose → each other pose of a class.
+    Isometric,
+    /// `tosca-noniso`, gorilla → man: MESH_1 is the gorilla. No default of
+    /// a method was chosen on these pairs.
+    HeldOut,
+}
+
+impl Set {
+    /// In the order the sets run and are reported.
+    pub const ALL: [Set; 3] = [Set::NonIsometric, Set::Isometric, Set::HeldOut];
+
+    /// The set's key in `match-bench.json` (its serde name).
+    pub fn key(self) -> &'static str {
+        match self {
+            Set::NonIsometric => "non_isometric",
+            Set::Isometric => "isometric",
+            Set::HeldOut => "held_out",
+        }
+    }
+}
+
+/// Which pairs to run (`--pairs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PairSet {
     NonIsometric,
     Isometric,
+    HeldOut,
     All,
 }
 
@@ -20,9 +50,20 @@ impl PairSet {
         Ok(match s {
             "noniso" => Self::NonIsometric,
             "iso" => Self::Isometric,
+            "held-out" => Self::HeldOut,
             "all" => Self::All,
-            other => bail!("--pairs {other:?}: one of noniso, iso, all"),
+            other => bail!("--pairs {other:?}: one of noniso, iso, held-out, all"),
         })
+    }
+
+    /// Whether the selection runs the pairs of `set`.
+    pub fn includes(self, set: Set) -> bool {
+        match self {
+            Self::All => true,
+            Self::NonIsometric => set == Set::NonIsometric,
+            Self::Isometric => set == Set::Isometric,
+            Self::HeldOut => set == Set::HeldOut,
+        }
     }
 }
 
@@ -30,6 +71,7 @@ impl PairSet {
 /// lands) and MESH_2 (`name_2`), both in `folder` of the data.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pair {
+    pub set: Set,
     /// `tosca-noniso` or `tosca-iso`.
     pub folder: &'static str,
     pub name_1: String,
@@ -39,10 +81,6 @@ pub struct Pair {
 impl Pair {
     pub fn label(&self) -> String {
         format!("{} → {}", self.name_1, self.name_2)
-    }
-
-    pub fn isometric(&self) -> bool {
-        self.folder == "tosca-iso"
     }
 }
 
@@ -73,13 +111,18 @@ fn class_and_pose(name: &str) -> (String, u64) {
 /// The pairs of `set` present in `data`.
 pub fn pairs(data: &Path, set: PairSet) -> Result<Vec<Pair>> {
     let mut out = Vec::new();
-    if matches!(set, PairSet::NonIsometric | PairSet::All) {
-        let names = shape_names(data, "tosca-noniso")?;
-        let men: Vec<&String> = names.iter().filter(|n| n.contains("_man_")).collect();
-        let gorillas: Vec<&String> = names.iter().filter(|n| n.contains("_gorilla_")).collect();
+    let noniso = if set.includes(Set::NonIsometric) || set.includes(Set::HeldOut) {
+        shape_names(data, "tosca-noniso")?
+    } else {
+        Vec::new()
+    };
+    let men: Vec<&String> = noniso.iter().filter(|n| n.contains("_man_")).collect();
+    let gorillas: Vec<&String> = noniso.iter().filter(|n| n.contains("_gorilla_")).collect();
+    if set.includes(Set::NonIsometric) {
         for m in &men {
             for g in &gorillas {
                 out.push(Pair {
+                    set: Set::NonIsometric,
                     folder: "tosca-noniso",
                     name_1: (*m).clone(),
                     name_2: (*g).clone(),
@@ -87,7 +130,7 @@ pub fn pairs(data: &Path, set: PairSet) -> Result<Vec<Pair>> {
             }
         }
     }
-    if matches!(set, PairSet::Isometric | PairSet::All) {
+    if set.includes(Set::Isometric) {
         let names = shape_names(data, "tosca-iso")?;
         let mut i = 0;
         while i < names.len() {
@@ -96,11 +139,25 @@ pub fn pairs(data: &Path, set: PairSet) -> Result<Vec<Pair>> {
             i += 1;
             while i < names.len() && class_and_pose(&names[i]).0 == class {
                 out.push(Pair {
+                    set: Set::Isometric,
                     folder: "tosca-iso",
                     name_1: first.clone(),
                     name_2: names[i].clone(),
                 });
                 i += 1;
+            }
+        }
+    }
+    // gorilla-major, so each gorilla's distances are computed once
+    if set.includes(Set::HeldOut) {
+        for g in &gorillas {
+            for m in &men {
+                out.push(Pair {
+                    set: Set::HeldOut,
+                    folder: "tosca-noniso",
+                    name_1: (*g).clone(),
+                    name_2: (*m).clone(),
+                });
             }
         }
     }
@@ -147,5 +204,67 @@ mod tests {
         assert_eq!(l.len(), 10);
         assert_eq!(l[1], [90, 91]);
         assert_eq!(l[9], [810, 811]);
+    }
+
+    #[test]
+    fn pair_set_names() {
+        assert_eq!(PairSet::parse("held-out").ok(), Some(PairSet::HeldOut));
+        assert!(PairSet::parse("heldout").is_err());
+        assert!(PairSet::All.includes(Set::HeldOut));
+        assert!(!PairSet::NonIsometric.includes(Set::HeldOut));
+        assert!(!PairSet::HeldOut.includes(Set::NonIsometric));
+        for set in Set::ALL {
+            assert_eq!(
+                serde_json::to_value(set).ok(),
+                Some(serde_json::Value::from(set.key()))
+            );
+        }
+    }
+
+    /// The held-out set is the 35 non-isometric pairs with MESH_1 and
+    /// MESH_2 swapped: gorilla → man, gorilla-major.
+    #[test]
+    fn held_out_reverses_the_non_isometric_pairs() {
+        let data = cqhb_testdata::data_or_skip!();
+        if cqhb_testdata::data_file(&data, "tosca-noniso/8_gorilla_01.off").is_none() {
+            return;
+        }
+        let noniso = pairs(&data, PairSet::NonIsometric).expect("non-isometric pairs");
+        let held_out = pairs(&data, PairSet::HeldOut).expect("held-out pairs");
+        assert_eq!(noniso.len(), 35);
+        assert_eq!(held_out.len(), 35);
+        assert!(held_out.iter().all(|p| p.set == Set::HeldOut));
+        assert!(held_out.iter().all(|p| p.folder == "tosca-noniso"));
+        assert!(held_out.iter().all(|p| p.name_1.starts_with("8_gorilla_")));
+        assert!(held_out.iter().all(|p| p.name_2.starts_with("8_man_")));
+        assert_eq!(held_out[0].label(), "8_gorilla_01 → 8_man_01");
+        assert_eq!(held_out[1].label(), "8_gorilla_01 → 8_man_02");
+        assert_eq!(held_out[34].label(), "8_gorilla_05 → 8_man_07");
+        // the same pairs as the non-isometric set, each once, reversed
+        let mut reversed: Vec<(String, String)> = noniso
+            .iter()
+            .map(|p| (p.name_2.clone(), p.name_1.clone()))
+            .collect();
+        let mut got: Vec<(String, String)> = held_out
+            .iter()
+            .map(|p| (p.name_1.clone(), p.name_2.clone()))
+            .collect();
+        reversed.sort();
+        got.sort();
+        got.dedup();
+        assert_eq!(got, reversed);
+        // `all` runs the three sets, the non-isometric and isometric pairs
+        // as before
+        let all = pairs(&data, PairSet::All).expect("all pairs");
+        let iso = pairs(&data, PairSet::Isometric).expect("isometric pairs");
+        assert_eq!(all.len(), 35 + iso.len() + 35);
+        assert_eq!(&all[..35], &noniso[..]);
+        assert_eq!(&all[35..35 + iso.len()], &iso[..]);
+        assert_eq!(&all[35 + iso.len()..], &held_out[..]);
+        // the truth rows read in the reversed direction: [gorilla, man]
+        let t = truth(&data, &held_out[0], 5_000, 5_000).expect("held-out truth");
+        let f = truth(&data, &noniso[0], 5_000, 5_000).expect("non-isometric truth");
+        assert_eq!(t.len(), 900);
+        assert!(t.iter().zip(&f).all(|(a, b)| *a == [b[1], b[0]]));
     }
 }

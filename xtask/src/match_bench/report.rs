@@ -12,6 +12,7 @@ use serde_json::{Value, json};
 
 use super::PairResult;
 use super::metrics::{self, Summary};
+use super::pairs::Set;
 
 /// One method's results over the pairs run.
 pub struct Row {
@@ -41,12 +42,8 @@ struct SetStats {
     sorted: Vec<f64>,
 }
 
-fn set_stats(row: &Row, isometric: bool) -> Option<SetStats> {
-    let pairs: Vec<&PairResult> = row
-        .pairs
-        .iter()
-        .filter(|p| p.isometric == isometric)
-        .collect();
+fn set_stats(row: &Row, set: Set) -> Option<SetStats> {
+    let pairs: Vec<&PairResult> = row.pairs.iter().filter(|p| p.set == set).collect();
     if pairs.is_empty() {
         return None;
     }
@@ -82,6 +79,48 @@ fn peer_best(rows: &[Row]) -> std::collections::HashMap<String, f64> {
     best
 }
 
+/// How many of `row`'s pairs of `set` have a mean error above 1.1 × the
+/// best peer's on that pair.
+fn pairs_over_peer(row: &Row, set: Set, best: &std::collections::HashMap<String, f64>) -> usize {
+    row.pairs
+        .iter()
+        .filter(|p| p.set == set)
+        .filter(|p| best.get(&p.pair).is_some_and(|b| p.summary.mean > 1.1 * b))
+        .count()
+}
+
+/// The lowest pooled mean error of the peer rows on `set` (∞ without any).
+fn peer_mean(rows: &[Row], set: Set) -> f64 {
+    rows.iter()
+        .filter(|r| r.peer)
+        .filter_map(|r| set_stats(r, set))
+        .map(|s| s.summary.mean)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A set's section title (the pair count follows it), what the section says
+/// beyond the table, and its curve file.
+fn section(set: Set) -> (&'static str, &'static str, &'static str) {
+    match set {
+        Set::NonIsometric => (
+            "Non-isometric: TOSCA man → gorilla",
+            "",
+            "curves-noniso.png",
+        ),
+        Set::Isometric => (
+            "Isometric: TOSCA within a class, first pose → other poses",
+            "",
+            "curves-iso.png",
+        ),
+        Set::HeldOut => (
+            "Held out: TOSCA gorilla → man, the non-isometric pairs reversed",
+            "No default of any method was chosen on these pairs: they are the non-isometric pairs with MESH_1 and MESH_2 swapped, \
+             so the matchers land on the gorilla and the errors are geodesic distances on it, divided by its √area.\n\n",
+            "curves-held-out.png",
+        ),
+    }
+}
+
 pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
     let dir = setup.out.join("matching");
     std::fs::create_dir_all(&dir).with_context(|| dir.display().to_string())?;
@@ -108,26 +147,17 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
         metrics::GROSS
     )?;
     let mut json_rows = Vec::new();
-    for (isometric, title, file) in [
-        (
-            false,
-            "Non-isometric: TOSCA man → gorilla",
-            "curves-noniso.png",
-        ),
-        (
-            true,
-            "Isometric: TOSCA within a class, first pose → other poses",
-            "curves-iso.png",
-        ),
-    ] {
+    for set in Set::ALL {
+        let (title, note, file) = section(set);
         let stats: Vec<(&Row, SetStats)> = rows
             .iter()
-            .filter_map(|r| set_stats(r, isometric).map(|s| (r, s)))
+            .filter_map(|r| set_stats(r, set).map(|s| (r, s)))
             .collect();
         if stats.is_empty() {
             continue;
         }
         writeln!(md, "## {title} ({} pairs)\n", stats[0].1.pairs)?;
+        md += note;
         let peers = !best.is_empty();
         md += "| method | mean | median | gross | AUC | s/pair | worst pair |";
         if peers {
@@ -153,13 +183,7 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
                 s.worst.1
             )?;
             if peers {
-                let worse = r
-                    .pairs
-                    .iter()
-                    .filter(|p| p.isometric == isometric)
-                    .filter(|p| best.get(&p.pair).is_some_and(|b| p.summary.mean > 1.1 * b))
-                    .count();
-                write!(md, " {worse} |")?;
+                write!(md, " {} |", pairs_over_peer(r, set, &best))?;
             }
             md += "\n";
         }
@@ -194,14 +218,12 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
     md += "## Methods\n\n";
     for r in rows {
         writeln!(md, "- `{}`: {}", r.name, r.about)?;
-        json_rows.push(json!({
-            "name": r.name,
-            "about": r.about,
-            "peer": r.peer,
-            "non_isometric": set_stats(r, false).map(|s| json!({"summary": s.summary, "seconds_per_pair": s.seconds, "worst": s.worst})),
-            "isometric": set_stats(r, true).map(|s| json!({"summary": s.summary, "seconds_per_pair": s.seconds, "worst": s.worst})),
-            "pairs": r.pairs,
-        }));
+        let mut row = json!({"name": r.name, "about": r.about, "peer": r.peer});
+        for set in Set::ALL {
+            row[set.key()] = set_json(r, set).unwrap_or(Value::Null);
+        }
+        row["pairs"] = serde_json::to_value(&r.pairs)?;
+        json_rows.push(row);
     }
     if !setup.heat.is_empty() {
         md += "\n## The heat method against exact geodesics\n\n\
@@ -237,6 +259,13 @@ pub fn write(rows: &[Row], setup: &Setup) -> Result<()> {
     cqhb_mesh::io::write_atomic(&md_path, md.as_bytes())?;
     println!("wrote {} and {}", md_path.display(), dir.display());
     Ok(())
+}
+
+/// A row's pooled numbers on `set` for `match-bench.json` (`null` when the
+/// set did not run).
+fn set_json(row: &Row, set: Set) -> Option<Value> {
+    set_stats(row, set)
+        .map(|s| json!({"summary": s.summary, "seconds_per_pair": s.seconds, "worst": s.worst}))
 }
 
 /// What the pyFM rows are.
@@ -378,7 +407,7 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
         "## Targets\n\nThe default method (`anchored`) against the targets it is held to:\n\n| criterion | value | met |\n|---|---:|---|\n",
     );
     let mark = |ok: bool| if ok { "yes" } else { "**no**" };
-    if let Some(s) = set_stats(default, false) {
+    if let Some(s) = set_stats(default, Set::NonIsometric) {
         for (what, value, ok) in [
             (
                 "non-isometric mean ≤ 0.065",
@@ -399,23 +428,13 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             let _ = writeln!(out, "| {what} | {value:.4} | {} |", mark(ok));
         }
         if !best.is_empty() {
-            let worse = default
-                .pairs
-                .iter()
-                .filter(|p| !p.isometric)
-                .filter(|p| best.get(&p.pair).is_some_and(|b| p.summary.mean > 1.1 * b))
-                .count();
+            let worse = pairs_over_peer(default, Set::NonIsometric, best);
             let _ = writeln!(
                 out,
                 "| no non-isometric pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
                 mark(worse == 0)
             );
-            let peer_mean = rows
-                .iter()
-                .filter(|r| r.peer)
-                .filter_map(|r| set_stats(r, false))
-                .map(|s| s.summary.mean)
-                .fold(f64::INFINITY, f64::min);
+            let peer_mean = peer_mean(rows, Set::NonIsometric);
             let _ = writeln!(
                 out,
                 "| non-isometric mean below every pyFM variant's | {:.4} vs {peer_mean:.4} | {} |",
@@ -424,7 +443,7 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             );
         }
     }
-    if let Some(s) = set_stats(default, true) {
+    if let Some(s) = set_stats(default, Set::Isometric) {
         let _ = writeln!(
             out,
             "| isometric mean ≤ 0.015 | {:.4} | {} |",
@@ -432,13 +451,30 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             mark(s.summary.mean <= 0.015)
         );
     }
+    // the held-out pairs are held to pyFM only: no absolute threshold was
+    // set for them
+    if let (Some(s), false) = (set_stats(default, Set::HeldOut), best.is_empty()) {
+        let peer_mean = peer_mean(rows, Set::HeldOut);
+        let _ = writeln!(
+            out,
+            "| held-out mean below every pyFM variant's | {:.4} vs {peer_mean:.4} | {} |",
+            s.summary.mean,
+            mark(s.summary.mean < peer_mean)
+        );
+        let worse = pairs_over_peer(default, Set::HeldOut, best);
+        let _ = writeln!(
+            out,
+            "| held-out: no pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
+            mark(worse == 0)
+        );
+    }
     // whether coupled bases are part of the best method
     let coupled: Vec<(&str, f64)> = rows
         .iter()
         .filter(|r| r.name == "eq19" || r.name == "coupled-full")
-        .filter_map(|r| set_stats(r, false).map(|s| (r.name.as_str(), s.summary.mean)))
+        .filter_map(|r| set_stats(r, Set::NonIsometric).map(|s| (r.name.as_str(), s.summary.mean)))
         .collect();
-    if let (Some(s), false) = (set_stats(default, false), coupled.is_empty()) {
+    if let (Some(s), false) = (set_stats(default, Set::NonIsometric), coupled.is_empty()) {
         let list: Vec<String> = coupled
             .iter()
             .map(|(n, m)| format!("`{n}` {m:.4}"))
