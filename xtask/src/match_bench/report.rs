@@ -486,5 +486,9 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             s.summary.mean
         );
     }
+    // a blank line before the next section when the paragraph above is absent
+    if !out.ends_with("\n\n") {
+        out.push('\n');
+    }
     out
 }
