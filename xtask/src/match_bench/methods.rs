@@ -62,6 +62,7 @@ pub fn run(m: &Method, input: &Input<'_>) -> Result<Vec<usize>> {
                 "dshare" => a.zoomout.descriptor_share = v,
                 "tf" => a.distance_time_factor = v,
                 "sshare" => a.signature_share = v,
+                "oshare" => a.orientation_share = v,
                 other => anyhow::bail!("{name}: unknown parameter {other:?}"),
             }
         }
@@ -87,7 +88,7 @@ pub fn run(m: &Method, input: &Input<'_>) -> Result<Vec<usize>> {
 pub const METHODS: &[Method] = &[
     Method {
         name: "anchored",
-        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks and the wave kernel signatures (at equal spread) appended to the embedding, the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
+        about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks, the wave kernel signatures (at the distances' spread) and the orientations of pairs of distances (at twice it) appended to the embedding, the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
         k_prime: K_PRIME,
         method: MatchMethod::Anchored,
         refine: Refine::None,

@@ -17,8 +17,8 @@ pub enum Set {
     NonIsometric,
     /// `tosca-iso`, first pose → each other pose of a class.
     Isometric,
-    /// `tosca-noniso`, gorilla → man: MESH_1 is the gorilla. No default of
-    /// a method was chosen on these pairs.
+    /// `tosca-noniso`, gorilla → man: MESH_1 is the gorilla. The defaults
+    /// were chosen on the other sets; this one checks they carry over.
     HeldOut,
 }
 

@@ -114,8 +114,9 @@ fn section(set: Set) -> (&'static str, &'static str, &'static str) {
         ),
         Set::HeldOut => (
             "Held out: TOSCA gorilla → man, the non-isometric pairs reversed",
-            "No default of any method was chosen on these pairs: they are the non-isometric pairs with MESH_1 and MESH_2 swapped, \
-             so the matchers land on the gorilla and the errors are geodesic distances on it, divided by its √area.\n\n",
+            "The non-isometric pairs with MESH_1 and MESH_2 swapped, so the matchers land on the gorilla and the errors are geodesic \
+             distances on it, divided by its √area. The defaults were chosen on the two sets above; these pairs were used once, to \
+             reject a heavier signature weight that improved man → gorilla and made this direction worse (docs/PERFORMANCE.md).\n\n",
             "curves-held-out.png",
         ),
     }

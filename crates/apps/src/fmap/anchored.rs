@@ -18,8 +18,10 @@ pub struct AnchoredParams {
     pub k_final: usize,
     /// Growth per iteration.
     pub step: usize,
-    /// Vertices per shape the iterations run on (seeded); the final map is
-    /// computed for every vertex.
+    /// Vertices of shape 2 the iterations fit on (seeded); their matches are
+    /// searched among *all* vertices of shape 1 (a subsample there would
+    /// quantize every target to the subsample's spacing), and the final map
+    /// is computed for every vertex.
     pub samples: usize,
     /// Weight of the feature block relative to the spectral block.
     pub feature_weight: f64,
@@ -125,7 +127,6 @@ pub fn anchored_zoomout(
         });
     }
     let w = params.feature_weight;
-    let s1 = random_subset(phi_1.nrows(), params.samples, 1);
     let mut s2 = random_subset(phi_2.nrows(), params.samples, 2);
     // landmark rows of shape 2 always sampled, their images forced
     let forced: std::collections::HashMap<usize, usize> = landmarks
@@ -138,19 +139,19 @@ pub fn anchored_zoomout(
         }
     }
     s2.sort_unstable();
-    let (p1, p2) = (rows(phi_1, &s1), rows(phi_2, &s2));
-    let (g1, g2) = (rows(f_1, &s1), rows(f_2, &s2));
+    let p2 = rows(phi_2, &s2);
+    let g2 = rows(f_2, &s2);
     let mut c = fmap_12.to_owned();
     let mut k = k0;
     while k < k_final {
-        let e1 = embed(p1.subcols(0, k), Some(c.as_ref()), g1.as_ref(), w);
+        let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
         let e2 = embed(p2.subcols(0, k), None, g2.as_ref(), w);
         let near = nearest_neighbors(e1.as_ref(), e2.as_ref());
         k = (k + params.step).min(k_final);
         let lw = (params.landmark_share * s2.len() as f64 / forced.len().max(1) as f64).sqrt();
         let target = Mat::from_fn(s2.len(), k, |i, j| match forced.get(&s2[i]) {
             Some(&v) => lw * phi_1[(v, j)],
-            None => p1[(near[i], j)],
+            None => phi_1[(near[i], j)],
         });
         let a = Mat::from_fn(s2.len(), k, |i, j| {
             if forced.contains_key(&s2[i]) {

@@ -16,7 +16,8 @@ const POINT_TILE: usize = 512;
 /// Exact brute force with the expansion
 /// $\lVert q - p\rVert^2 = \lVert q\rVert^2 - 2q\cdot p + \lVert p\rVert^2$,
 /// the cross terms one cache-sized tile at a time by a matrix product
-/// (BLAS-3, constant memory). Exact rather than a k-d tree: the embeddings
+/// (BLAS-3, constant memory), the queries shared among the available
+/// threads. Exact rather than a k-d tree: the embeddings
 /// have $d = 20$–$100$ dimensions, where trees need care to beat a
 /// product-based scan.
 ///
@@ -32,17 +33,40 @@ pub fn nearest_neighbors(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> V
     let norms: Vec<f64> = (0..n)
         .map(|i| (0..points.ncols()).map(|j| points[(i, j)].powi(2)).sum())
         .collect();
+    let mut best = vec![0usize; m];
+    // the queries split into one run of whole tiles per thread; each
+    // query's answer does not depend on the split
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let tiles = m.div_ceil(QUERY_TILE);
+    let per_thread = tiles.div_ceil(threads.clamp(1, tiles.max(1))).max(1) * QUERY_TILE;
+    std::thread::scope(|s| {
+        for (k, out) in best.chunks_mut(per_thread).enumerate() {
+            let q = queries.subrows(k * per_thread, out.len());
+            let norms = &norms;
+            s.spawn(move || nearest_in_tiles(points, norms, q, out));
+        }
+    });
+    best
+}
+
+/// [`nearest_neighbors`] of the rows of `queries` into `best`, one thread.
+fn nearest_in_tiles(
+    points: MatRef<'_, f64>,
+    norms: &[f64],
+    queries: MatRef<'_, f64>,
+    best: &mut [usize],
+) {
+    let (n, m) = (points.nrows(), queries.nrows());
     // per query: the least ‖p‖² − 2q·p so far and its point, in two arrays
     // so that the update below is a branch-free select the compiler
     // vectorizes
     let mut best_d = vec![f64::INFINITY; m];
-    let mut best_i = vec![0usize; m];
     let mut tile = Mat::<f64>::zeros(QUERY_TILE, POINT_TILE);
     let mut q0 = 0;
     while q0 < m {
         let qm = QUERY_TILE.min(m - q0);
         let q = queries.subrows(q0, qm);
-        let (bd, bi) = (&mut best_d[q0..q0 + qm], &mut best_i[q0..q0 + qm]);
+        let (bd, bi) = (&mut best_d[q0..q0 + qm], &mut best[q0..q0 + qm]);
         let mut p0 = 0;
         while p0 < n {
             let pn = POINT_TILE.min(n - p0);
@@ -74,7 +98,6 @@ pub fn nearest_neighbors(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> V
         }
         q0 += qm;
     }
-    best_i
 }
 
 /// `p2p_21` from `fmap_12` ($k_2\times k_1$): vertex $i$ of shape 2 goes to

@@ -1,9 +1,12 @@
 //! Geodesic distances on meshes, for evaluating correspondences: the heat
-//! method ([`HeatGeodesics`]) and the geodesic diameter.
+//! method ([`HeatGeodesics`]), the geodesic diameter, and the orientation
+//! of pairs of distance functions ([`distance_orientation`]).
 
 mod heat;
+mod orientation;
 
 pub use heat::{HeatGeodesics, HeatParams};
+pub use orientation::distance_orientation;
 
 use crate::error::AppsError;
 

@@ -12,10 +12,11 @@
 //! 3. `fmap_12` ($k\times k$) by eq. 18 with descriptor commutativity and
 //!    the resolvent Laplacian mask ([`crate::fmap::solve_fmap`]).
 //! 4. [`crate::fmap::anchored_zoomout`] to $k_{\text{final}}$, with the
-//!    geodesic distances from the landmarks (÷ √area, heat method) and the
-//!    wave kernel signatures as the feature block
-//!    ([`AnchoredMatchParams::signature_share`]), the landmarks as hard
-//!    constraints, and each growing
+//!    geodesic distances from the landmarks (÷ √area, heat method), the
+//!    wave kernel signatures ([`AnchoredMatchParams::signature_share`]) and
+//!    the orientation of pairs of distances
+//!    ([`AnchoredMatchParams::orientation_share`]) as the feature block,
+//!    the landmarks as hard constraints, and each growing
 //!    map fitted to the point map *and* to the descriptors (their
 //!    preservation $\lVert CA - B\rVert^2$, which plain ZoomOut drops
 //!    after the first map).
@@ -28,7 +29,7 @@
 //! isometric or not, up to the metric distortion; appended to the
 //! embedding they keep every nearest-neighbour query near the right part;
 //! the signatures beside them keep it on the right part where the pair
-//! stretches.
+//! stretches, and the orientations on the right side of it.
 
 use faer::{Mat, MatRef};
 
@@ -38,7 +39,7 @@ use crate::fmap::{
     AnchoredParams, FmapParams, anchored_zoomout, multiplication_operators, p2p_from_fmap,
     solve_fmap,
 };
-use crate::geodesic::{HeatGeodesics, HeatParams};
+use crate::geodesic::{HeatGeodesics, HeatParams, distance_orientation};
 use crate::pipeline::basis::SpectralBasis;
 
 /// Most correspondences turned into landmark descriptors and distance
@@ -47,6 +48,10 @@ use crate::pipeline::basis::SpectralBasis;
 /// mean 45,000 descriptors; beyond this many they add little (the
 /// descriptors of nearby landmarks are nearly collinear).
 pub const MAX_LANDMARKS: usize = 50;
+
+/// Landmarks (evenly spaced among those used) whose pairs give the
+/// orientation features: all $\binom{10}{2} = 45$ pairs of 10.
+pub const ORIENTATION_LANDMARKS: usize = 10;
 
 /// Parameters of the anchored matcher.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -75,15 +80,29 @@ pub struct AnchoredMatchParams {
     /// they are appended to the landmark distances, scaled so that their
     /// spread (area-weighted variance, summed over columns and both
     /// shapes) is this multiple of the distances'. Default 1: the two kinds
-    /// of evidence weigh alike. 0 leaves the distances alone.
+    /// of evidence weigh alike. 0 leaves them out.
     ///
     /// Why: the distances from the landmarks are metric, so where a
     /// non-isometric pair stretches (a gorilla's short legs against a
     /// man's long ones) they send a vertex to the point at the same
     /// distance — the man's shin for the gorilla's foot; the signature is
-    /// local shape and says "foot". The signature alone cannot tell left
-    /// from right, the distances can.
+    /// local shape and says "foot".
     pub signature_share: f64,
+    /// The orientation block's share of the feature block
+    /// ([`crate::geodesic::distance_orientation`] of the pairs of
+    /// [`ORIENTATION_LANDMARKS`] landmarks' distances), in the same spread
+    /// units as [`Self::signature_share`]. Default 2: the only evidence
+    /// that tells a shape from its mirror image weighs as much as the two
+    /// mirror-blind blocks (distances and signatures) together. 0 leaves
+    /// it out.
+    ///
+    /// Why: distances from landmarks near the plane of symmetry and the
+    /// signatures are (nearly) the same at a point and at its mirror image,
+    /// so front and back of a torso, or left and right of a limb, swap
+    /// wherever no landmark is close; the orientation changes sign there.
+    /// It needs the two meshes' outward sides to agree (each is oriented
+    /// by its enclosed volume).
+    pub orientation_share: f64,
 }
 
 impl Default for AnchoredMatchParams {
@@ -106,6 +125,7 @@ impl Default for AnchoredMatchParams {
             },
             distance_time_factor: 10.0,
             signature_share: 1.0,
+            orientation_share: 2.0,
         }
     }
 }
@@ -170,38 +190,42 @@ fn spread(m: MatRef<'_, f64>, mass: &[f64]) -> f64 {
         .sum()
 }
 
-/// The refinement's feature blocks $[G_i \mid sW_i]$: the landmark
-/// distances $G_i$ and the signatures $W_i$, with one scale $s$ for both
-/// shapes such that $s^2\,\mathrm{spread}(W) = $ `share` ·
-/// $\mathrm{spread}(G)$, spreads summed over the two shapes
-/// ([`AnchoredMatchParams::signature_share`]).
-fn signature_features(
+/// The refinement's feature blocks $[G_i \mid s_1E^1_i \mid s_2E^2_i \dots]$:
+/// the landmark distances $G_i$ and extra blocks $E^q_i$ (signatures,
+/// orientations), each with one scale for both shapes such that
+/// $s_q^2\,\mathrm{spread}(E^q) = \text{share}_q\cdot\mathrm{spread}(G)$,
+/// spreads summed over the two shapes
+/// ([`AnchoredMatchParams::signature_share`]). A block with share 0 is
+/// left out.
+fn feature_blocks(
     distances: [&Mat<f64>; 2],
-    signatures: [&MatRef<'_, f64>; 2],
+    extras: &[([MatRef<'_, f64>; 2], f64)],
     mass: [&[f64]; 2],
-    share: f64,
 ) -> [Mat<f64>; 2] {
     let sg = spread(distances[0].as_ref(), mass[0]) + spread(distances[1].as_ref(), mass[1]);
-    let sw = spread(*signatures[0], mass[0]) + spread(*signatures[1], mass[1]);
-    let scale = if share > 0.0 && sw > 0.0 {
-        (share * sg / sw).sqrt()
-    } else {
-        0.0
-    };
-    let cols = if scale > 0.0 {
-        signatures[0].ncols()
-    } else {
-        0
-    };
-    std::array::from_fn(|s| {
-        let (g, w) = (distances[s], signatures[s]);
-        Mat::from_fn(g.nrows(), g.ncols() + cols, |i, j| {
-            if j < g.ncols() {
-                g[(i, j)]
-            } else {
-                scale * w[(i, j - g.ncols())]
-            }
+    let blocks: Vec<([MatRef<'_, f64>; 2], f64)> = extras
+        .iter()
+        .filter_map(|&(e, share)| {
+            let se = spread(e[0], mass[0]) + spread(e[1], mass[1]);
+            (share > 0.0 && se > 0.0).then(|| (e, (share * sg / se).sqrt()))
         })
+        .collect();
+    std::array::from_fn(|s| {
+        let g = distances[s];
+        let cols = g.ncols() + blocks.iter().map(|(e, _)| e[s].ncols()).sum::<usize>();
+        let mut out = Mat::zeros(g.nrows(), cols);
+        out.as_mut().subcols_mut(0, g.ncols()).copy_from(g.as_ref());
+        let mut c0 = g.ncols();
+        for (e, scale) in &blocks {
+            let e = e[s];
+            for j in 0..e.ncols() {
+                for i in 0..e.nrows() {
+                    out[(i, c0 + j)] = scale * e[(i, j)];
+                }
+            }
+            c0 += e.ncols();
+        }
+        out
     })
 }
 
@@ -315,14 +339,30 @@ pub(super) fn anchored_match(
     let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
     let g1 = landmark_distances(meshes[0], bases[0], &l1, p.distance_time_factor)?;
     let g2 = landmark_distances(meshes[1], bases[1], &l2, p.distance_time_factor)?;
-    let features = signature_features(
+    let orientation = |mesh: &cqhb_mesh::TriMesh, g: &Mat<f64>| {
+        let l = g.ncols().min(ORIENTATION_LANDMARKS);
+        let cols: Vec<usize> = (0..l).map(|i| i * g.ncols() / l.max(1)).collect();
+        let pairs: Vec<[usize; 2]> = (0..l)
+            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
+            .map(|[a, b]| [cols[a], cols[b]])
+            .collect();
+        distance_orientation(mesh, g.as_ref(), &pairs)
+    };
+    let (o1, o2) = if p.orientation_share > 0.0 {
+        (orientation(meshes[0], &g1)?, orientation(meshes[1], &g2)?)
+    } else {
+        (Mat::zeros(g1.nrows(), 0), Mat::zeros(g2.nrows(), 0))
+    };
+    let features = feature_blocks(
         [&g1, &g2],
-        [
-            &f1.as_ref().subcols(0, n_wks),
-            &f2.as_ref().subcols(0, n_wks),
+        &[
+            (
+                [f1.as_ref().subcols(0, n_wks), f2.as_ref().subcols(0, n_wks)],
+                p.signature_share,
+            ),
+            ([o1.as_ref(), o2.as_ref()], p.orientation_share),
         ],
         [&s1.mass, &s2.mass],
-        p.signature_share,
     );
     // the descriptors' coefficients up to k_final, for descriptor preservation
     let (da, db) = (
@@ -365,8 +405,11 @@ mod tests {
         let m2: Vec<f64> = (0..50).map(|i| 2.0 + (i % 5) as f64).collect();
         let sg = spread(g1.as_ref(), &m1) + spread(g2.as_ref(), &m2);
         for share in [0.5, 1.0, 2.0] {
-            let [f1, f2] =
-                signature_features([&g1, &g2], [&w1.as_ref(), &w2.as_ref()], [&m1, &m2], share);
+            let [f1, f2] = feature_blocks(
+                [&g1, &g2],
+                &[([w1.as_ref(), w2.as_ref()], share)],
+                [&m1, &m2],
+            );
             assert_eq!((f1.ncols(), f2.ncols()), (8, 8));
             let sw =
                 spread(f1.as_ref().subcols(3, 5), &m1) + spread(f2.as_ref().subcols(3, 5), &m2);
@@ -380,7 +423,7 @@ mod tests {
             let r = f2[(7, 4)] / w2[(7, 1)];
             assert!((f1[(3, 6)] / w1[(3, 3)] - r).abs() < 1e-12 * r);
         }
-        let [f1, _] = signature_features([&g1, &g2], [&w1.as_ref(), &w2.as_ref()], [&m1, &m2], 0.0);
+        let [f1, _] = feature_blocks([&g1, &g2], &[([w1.as_ref(), w2.as_ref()], 0.0)], [&m1, &m2]);
         assert_eq!(f1, g1);
     }
 }
