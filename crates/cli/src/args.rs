@@ -367,7 +367,8 @@ pub struct DemoArgs {
 pub enum MethodArg {
     /// The default: wave-kernel functional map (eq. 18 with descriptor
     /// commutativity), then ZoomOut anchored at the correspondences by their
-    /// geodesic distances, to --zoomout-k (docs/MATCHING.md).
+    /// geodesic distances, wave kernel signatures and distance orientations,
+    /// to --zoomout-k (docs/MATCHING.md).
     Anchored,
     /// The paper's eq. 19: diagonal map in bases coupled with the correspondences.
     #[value(alias = "eq19")]

@@ -89,6 +89,40 @@ fn pairs_over_peer(row: &Row, set: Set, best: &std::collections::HashMap<String,
         .count()
 }
 
+/// A Targets row's verdict.
+fn mark(ok: bool) -> &'static str {
+    if ok { "yes" } else { "**no**" }
+}
+
+/// The two Targets rows against pyFM for `set`: no pair more than 1.1 ×
+/// pyFM's best variant on it, and the mean below every variant's.
+fn peer_targets(
+    out: &mut String,
+    rows: &[Row],
+    default: &Row,
+    set: Set,
+    best: &std::collections::HashMap<String, f64>,
+    mean: f64,
+) {
+    let label = match set {
+        Set::HeldOut => "held-out",
+        Set::Isometric => "isometric",
+        Set::NonIsometric => "non-isometric",
+    };
+    let worse = pairs_over_peer(default, set, best);
+    let _ = writeln!(
+        out,
+        "| no {label} pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
+        mark(worse == 0)
+    );
+    let peer_mean = peer_mean(rows, set);
+    let _ = writeln!(
+        out,
+        "| {label} mean below every pyFM variant's | {mean:.4} vs {peer_mean:.4} | {} |",
+        mark(mean < peer_mean)
+    );
+}
+
 /// The lowest pooled mean error of the peer rows on `set` (∞ without any).
 fn peer_mean(rows: &[Row], set: Set) -> f64 {
     rows.iter()
@@ -407,7 +441,6 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
     let mut out = String::from(
         "## Targets\n\nThe default method (`anchored`) against the targets it is held to:\n\n| criterion | value | met |\n|---|---:|---|\n",
     );
-    let mark = |ok: bool| if ok { "yes" } else { "**no**" };
     if let Some(s) = set_stats(default, Set::NonIsometric) {
         for (what, value, ok) in [
             (
@@ -429,18 +462,13 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             let _ = writeln!(out, "| {what} | {value:.4} | {} |", mark(ok));
         }
         if !best.is_empty() {
-            let worse = pairs_over_peer(default, Set::NonIsometric, best);
-            let _ = writeln!(
-                out,
-                "| no non-isometric pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
-                mark(worse == 0)
-            );
-            let peer_mean = peer_mean(rows, Set::NonIsometric);
-            let _ = writeln!(
-                out,
-                "| non-isometric mean below every pyFM variant's | {:.4} vs {peer_mean:.4} | {} |",
+            peer_targets(
+                &mut out,
+                rows,
+                default,
+                Set::NonIsometric,
+                best,
                 s.summary.mean,
-                mark(s.summary.mean < peer_mean)
             );
         }
     }
@@ -455,19 +483,7 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
     // the held-out pairs are held to pyFM only: no absolute threshold was
     // set for them
     if let (Some(s), false) = (set_stats(default, Set::HeldOut), best.is_empty()) {
-        let peer_mean = peer_mean(rows, Set::HeldOut);
-        let _ = writeln!(
-            out,
-            "| held-out mean below every pyFM variant's | {:.4} vs {peer_mean:.4} | {} |",
-            s.summary.mean,
-            mark(s.summary.mean < peer_mean)
-        );
-        let worse = pairs_over_peer(default, Set::HeldOut, best);
-        let _ = writeln!(
-            out,
-            "| held-out: no pair > 1.1 × pyFM's best variant | {worse} pairs | {} |",
-            mark(worse == 0)
-        );
+        peer_targets(&mut out, rows, default, Set::HeldOut, best, s.summary.mean);
     }
     // whether coupled bases are part of the best method
     let coupled: Vec<(&str, f64)> = rows

@@ -6,6 +6,7 @@ use cqhb_laplacian::Laplacian;
 use cqhb_mesh::TriMesh;
 use faer::{Mat, Par};
 
+use super::vec3::{cross, dot, sub};
 use crate::error::AppsError;
 
 /// Parameters of [`HeatGeodesics`].
@@ -71,22 +72,6 @@ pub struct HeatGeodesics {
     poisson: Factorization,
     t: f64,
     batch: usize,
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl HeatGeodesics {

@@ -4,6 +4,7 @@
 
 mod heat;
 mod orientation;
+mod vec3;
 
 pub use heat::{HeatGeodesics, HeatParams};
 pub use orientation::distance_orientation;

@@ -4,23 +4,8 @@
 
 use faer::{Mat, MatRef};
 
+use super::vec3::{cross, dot, sub};
 use crate::error::AppsError;
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// For each pair $(a, b)$ of columns of `distances` ($n\times l$, one
 /// distance function per column, e.g. from [`super::HeatGeodesics`]), the
@@ -29,7 +14,8 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 /// \in [-1, 1],$$
 /// the unit gradients taken per face (piecewise-linear $d$), $n$ the unit
 /// face normal oriented *outward* (the faces' winding is flipped when the
-/// signed volume it encloses, about the centroid, is negative), and the
+/// signed volume it encloses, about the centroid, is clearly negative; a
+/// flat or open surface enclosing no volume keeps its winding), and the
 /// face values averaged onto the vertices by area. Faces where a gradient
 /// vanishes or the face is degenerate add nothing; a vertex with no such
 /// face gets 0.
@@ -77,7 +63,21 @@ pub fn distance_orientation(
             dot(a, cross(b, c))
         })
         .sum();
-    let sign = if volume < 0.0 { -1.0 } else { 1.0 };
+    // flat or open surfaces enclose (nearly) no volume: their winding is
+    // kept as given rather than decided by round-off
+    let area: f64 = mesh
+        .triangles()
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| p[i as usize]);
+            0.5 * dot(cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(c, a))).sqrt()
+        })
+        .sum();
+    let sign = if volume < -1e-9 * area.powf(1.5) {
+        -1.0
+    } else {
+        1.0
+    };
     let mut out = Mat::<f64>::zeros(n, pairs.len());
     let mut weight = vec![0.0; n];
     let mut grads = vec![[0.0; 3]; l];
@@ -196,6 +196,17 @@ mod tests {
         let mo = distance_orientation(&mirror, md.as_ref(), &[[0, 1]]).unwrap();
         let v = 2 * m + 2;
         assert!((mo[(v, 0)] + 1.0).abs() < 1e-12, "{}", mo[(v, 0)]);
-        assert!(distance_orientation(&mesh, d.as_ref(), &[[0, 2]]).is_err());
+        assert!(distance_orientation(&mesh, d.as_ref(), &[[0, 1], [0, 2]]).is_err());
+        // the sheet alone, open and flat: its counter-clockwise winding
+        // (normal +z) is kept, not decided by the round-off of a zero volume
+        let sheet_tris: Vec<[u32; 3]> = tris[..2 * (m - 1) * (m - 1)].to_vec();
+        let sheet = cqhb_mesh::TriMesh::new(pos[..m * m].to_vec(), sheet_tris).unwrap();
+        let sd = Mat::from_fn(m * m, 2, |v, j| pos[v][j]);
+        let so = distance_orientation(&sheet, sd.as_ref(), &[[0, 1]]).unwrap();
+        assert!(
+            (so[(2 * m + 2, 0)] - 1.0).abs() < 1e-12,
+            "{}",
+            so[(2 * m + 2, 0)]
+        );
     }
 }
