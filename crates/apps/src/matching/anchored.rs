@@ -195,8 +195,9 @@ fn spread(m: MatRef<'_, f64>, mass: &[f64]) -> f64 {
 /// orientations), each with one scale for both shapes such that
 /// $s_q^2\,\mathrm{spread}(E^q) = \text{share}_q\cdot\mathrm{spread}(G)$,
 /// spreads summed over the two shapes
-/// ([`AnchoredMatchParams::signature_share`]). A block with share 0 is
-/// left out.
+/// ([`AnchoredMatchParams::signature_share`],
+/// [`AnchoredMatchParams::orientation_share`]). A block with share 0 (or
+/// no spread) is left out.
 fn feature_blocks(
     distances: [&Mat<f64>; 2],
     extras: &[([MatRef<'_, f64>; 2], f64)],
