@@ -15,6 +15,9 @@ const BATCH: usize = 64;
 /// image of vertex `x` of shape 2), the error
 /// $d_1(\text{p2p}_{21}(x), t) / \sqrt{A_1}$, with $d_1$ the geodesic
 /// distance on shape 1 (`geo_1`) and $A_1$ its total area (`area_1`).
+/// A point matched onto another connected component than its true image
+/// has error `f64::INFINITY` (no path joins them); [`mean`] of such errors
+/// is infinite, [`cumulative_curve`] counts them above every threshold.
 ///
 /// # Errors
 /// [`AppsError::VertexOutOfRange`] for a pair past the end of either shape

@@ -86,3 +86,27 @@ fn sources_out_of_range_are_errors() {
     let mesh = cqhb_mesh::synthetic::icosphere(1).unwrap();
     assert!(heat(&mesh).distances(&[0, 42]).is_err());
 }
+
+/// Two unit spheres 10 apart: distances within the source's sphere are its
+/// great circles as on one sphere, to the other sphere infinite; the
+/// diameter is the finite one (π).
+#[test]
+fn other_components_are_infinitely_far() {
+    let one = cqhb_mesh::synthetic::icosphere(3).unwrap();
+    let n = one.n_vertices();
+    let mut pos = one.positions().to_vec();
+    pos.extend(one.positions().iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
+    let mut tris = one.triangles().to_vec();
+    tris.extend(one.triangles().iter().map(|t| t.map(|v| v + n as u32)));
+    let two = TriMesh::new(pos, tris).unwrap();
+    let d1 = heat(&one).distances(&[0, 7]).unwrap();
+    let d2 = heat(&two).distances(&[0, n + 7]).unwrap();
+    for v in 0..n {
+        assert!((d2[(v, 0)] - d1[(v, 0)]).abs() < 1e-6);
+        assert!((d2[(n + v, 1)] - d1[(v, 1)]).abs() < 1e-6);
+        assert_eq!(d2[(n + v, 0)], f64::INFINITY);
+        assert_eq!(d2[(v, 1)], f64::INFINITY);
+    }
+    let diameter = geodesic_diameter(&heat(&two), 4).unwrap();
+    assert!((diameter - std::f64::consts::PI).abs() < 0.1, "{diameter}");
+}

@@ -15,17 +15,25 @@ const CURVE_MAX: f64 = 0.25;
 const CURVE_POINTS: usize = 51;
 
 /// Evaluates `p2p_21` against `truth` (`[vertex of 1, vertex of 2]`) on
-/// `mesh_1`: mean error, curve and the number of points, as JSON.
+/// `mesh_1`: mean error, curve and the number of points, as JSON. Points
+/// matched onto another connected component than their true image have
+/// an infinite error: they are counted as `unreachable_points`, the mean
+/// is then `null` (infinite) and `mean_geodesic_error_reachable` is the
+/// mean over the others.
 pub fn evaluate(mesh_1: &TriMesh, p2p_21: &[usize], truth: &[[u32; 2]]) -> Result<Value> {
     let (lap, _) = cqhb_laplacian::assemble(mesh_1, &cqhb_laplacian::Params::default())?;
     let geo = HeatGeodesics::new(mesh_1, &lap, &HeatParams::default())?;
     let area = lap.mass.total();
     let errors = geodesic_errors(&geo, area, p2p_21, truth)?;
+    let reachable: Vec<f64> = errors.iter().copied().filter(|e| e.is_finite()).collect();
+    let unreachable = errors.len() - reachable.len();
     let t = thresholds(CURVE_MAX, CURVE_POINTS);
     Ok(json!({
         "points": errors.len(),
-        "mean_geodesic_error": mean(&errors),
-        "normalization": "geodesic distance on mesh 1 (heat method) / sqrt(area of mesh 1)",
+        "mean_geodesic_error": (unreachable == 0).then(|| mean(&errors)),
+        "unreachable_points": unreachable,
+        "mean_geodesic_error_reachable": mean(&reachable),
+        "normalization": "geodesic distance on mesh 1 (heat method) / sqrt(area of mesh 1); infinite between connected components",
         "curve": { "thresholds": t, "fraction": cumulative_curve(&errors, &t) },
     }))
 }
@@ -44,12 +52,30 @@ pub fn run(args: EvalArgs) -> Result<()> {
     .collect();
     let truth = read_pairs_spec(&args.truth, index_base(args.truth_one_based), [&m1, &m2])?;
     let report = evaluate(&m1.1, &p2p, &truth)?;
-    println!(
-        "mean geodesic error {:.4} (× √area of {}) over {} points",
-        report["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
-        m1.0,
-        truth.len()
-    );
+    let unreachable = report["unreachable_points"].as_u64().unwrap_or(0);
+    if unreachable > 0 {
+        eprintln!(
+            "warning: {unreachable} of {} points are matched onto another connected component of {} than their true image (infinite geodesic error)",
+            truth.len(),
+            m1.0
+        );
+        println!(
+            "mean geodesic error inf (× √area of {}) over {} points; {:.4} over the {} on the right component",
+            m1.0,
+            truth.len(),
+            report["mean_geodesic_error_reachable"]
+                .as_f64()
+                .unwrap_or(f64::NAN),
+            truth.len() as u64 - unreachable
+        );
+    } else {
+        println!(
+            "mean geodesic error {:.4} (× √area of {}) over {} points",
+            report["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
+            m1.0,
+            truth.len()
+        );
+    }
     if let Some(path) = &args.json {
         let mut bytes = serde_json::to_vec_pretty(&report)?;
         bytes.push(b'\n');

@@ -183,11 +183,20 @@ pub fn run(args: MatchArgs) -> Result<()> {
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&args.out.join("match.json"), &bytes)?;
+    if let Some(n) = evaluation
+        .as_ref()
+        .and_then(|e| e["unreachable_points"].as_u64())
+        .filter(|&n| n > 0)
+    {
+        eprintln!(
+            "warning: {n} truth points are matched onto another connected component than their true image (infinite geodesic error; see evaluation in match.json)"
+        );
+    }
     match &evaluation {
         Some(e) => println!(
             "matched {} vertices; mean geodesic error {:.4} (× √area) over {} truth points; {:.2} s",
             m.p2p_21.len(),
-            e["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
+            e["mean_geodesic_error"].as_f64().unwrap_or(f64::INFINITY),
             e["points"],
             t0.elapsed().as_secs_f64()
         ),

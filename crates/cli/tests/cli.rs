@@ -346,3 +346,111 @@ fn eigs_of_the_unit_sphere() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15, item 3: `eval` on a mesh of two components (two octahedra
+/// apart) with every vertex mapped onto the other component reported a
+/// finite mean error (0.31). There is no path between components: every
+/// point is unreachable, the mean is infinite (null in the JSON), a
+/// warning says so, and the curve counts no point below any threshold. A
+/// map that stays on the right component is scored as before.
+#[test]
+fn eval_across_two_components_is_infinite_not_finite() {
+    let d = tmp_dir("eval-two-components");
+    let mut off = String::from("OFF\n12 16 0\n");
+    for shift in [0.0, 10.0] {
+        for p in [
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ] {
+            off += &format!("{} {} {}\n", p[0] + shift, p[1], p[2]);
+        }
+    }
+    for base in [0, 6] {
+        for [a, b, c] in [
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ] {
+            off += &format!("3 {} {} {}\n", a + base, b + base, c + base);
+        }
+    }
+    let mesh = d.join("two.off");
+    std::fs::write(&mesh, off).unwrap();
+    let across = d.join("across.txt");
+    std::fs::write(
+        &across,
+        (0..12)
+            .map(|i| format!("{}\n", (i + 6) % 12))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let report = d.join("eval.json");
+    let r = cqhb(&[
+        "eval",
+        s(&mesh),
+        s(&mesh),
+        "--p2p",
+        s(&across),
+        "--truth",
+        "identity",
+        "--json",
+        s(&report),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("12 of 12 points are matched onto another connected component"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stdout.contains("mean geodesic error inf"), "{}", r.stdout);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(j["mean_geodesic_error"].is_null(), "{j}");
+    assert_eq!(j["unreachable_points"], 12);
+    assert!(
+        j["curve"]["fraction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f.as_f64() == Some(0.0))
+    );
+    // each vertex onto its antipode on its own octahedron: finite, all reachable
+    let within = d.join("within.txt");
+    let antipode = [1, 0, 3, 2, 5, 4];
+    std::fs::write(
+        &within,
+        (0..12)
+            .map(|i| format!("{}\n", antipode[i % 6] + 6 * (i / 6)))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let r = cqhb(&[
+        "eval",
+        s(&mesh),
+        s(&mesh),
+        "--p2p",
+        s(&within),
+        "--truth",
+        "identity",
+        "--json",
+        s(&report),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(j["unreachable_points"], 0);
+    let m = j["mean_geodesic_error"].as_f64().unwrap();
+    assert!(m.is_finite() && m > 0.0, "{j}");
+    assert_eq!(j["mean_geodesic_error_reachable"].as_f64(), Some(m));
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -63,9 +63,17 @@ struct Face {
 /// first order in $h$ (a few percent on meshes of a few thousand vertices,
 /// tested on the sphere and the plane); exact distances are not the goal,
 /// evaluation of correspondences is.
+///
+/// On a mesh of several connected components the distance between two of
+/// them is infinite: [`HeatGeodesics::distances`] returns `f64::INFINITY`
+/// there (the heat never arrives, and what the Poisson solve would put there
+/// is an arbitrary constant, not a distance).
 #[derive(Debug)]
 pub struct HeatGeodesics {
     n: usize,
+    /// Connected component of each vertex; `None` for a vertex no triangle
+    /// uses.
+    component: Vec<Option<u32>>,
     faces: Vec<Face>,
     mass: Vec<f64>,
     heat: Factorization,
@@ -141,6 +149,9 @@ impl HeatGeodesics {
         let poisson = factor(-1e-10 * pencil.diagonal_scale())?;
         Ok(Self {
             n,
+            component: cqhb_mesh::topology::Topology::new(mesh)
+                .vertex_components()
+                .to_vec(),
             faces,
             mass,
             heat,
@@ -157,7 +168,8 @@ impl HeatGeodesics {
 
     /// Distances from each of `sources`: column $j$ of the $n\times s$
     /// result holds the distance of every vertex from `sources[j]`
-    /// (non-negative, 0 at the source).
+    /// (non-negative, 0 at the source, `f64::INFINITY` on the other
+    /// connected components and at vertices no triangle uses).
     ///
     /// # Errors
     /// [`AppsError::VertexOutOfRange`] for a source past the end (named as
@@ -211,8 +223,15 @@ impl HeatGeodesics {
             for (j, &s) in chunk.iter().enumerate() {
                 let col = chunk_index * self.batch + j;
                 let origin = rhs[(s, j)];
+                let here = self.component[s];
                 for v in 0..self.n {
-                    out[(v, col)] = (rhs[(v, j)] - origin).max(0.0);
+                    out[(v, col)] = if v == s {
+                        0.0
+                    } else if here.is_some() && self.component[v] == here {
+                        (rhs[(v, j)] - origin).max(0.0)
+                    } else {
+                        f64::INFINITY
+                    };
                 }
             }
         }

@@ -16,6 +16,8 @@ use crate::error::AppsError;
 /// farthest $b$, and so on while the distance grows (at most `sweeps`
 /// sweeps). A lower bound, exact on many shapes, within a few percent on
 /// the others (it is how the field normalizes errors "by the diameter").
+/// On a mesh of several components: the largest finite distance reached,
+/// a diameter of the component the sweeps run in.
 ///
 /// # Errors
 /// From [`HeatGeodesics::distances`].
@@ -26,6 +28,7 @@ pub fn geodesic_diameter(geo: &HeatGeodesics, sweeps: usize) -> Result<f64, Apps
         let d = geo.distances(&[from])?;
         let (far, dist) = (0..d.nrows())
             .map(|v| (v, d[(v, 0)]))
+            .filter(|x| x.1.is_finite())
             .fold((from, 0.0), |acc, x| if x.1 > acc.1 { x } else { acc });
         if dist <= best {
             break;

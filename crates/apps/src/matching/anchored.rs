@@ -230,7 +230,8 @@ fn feature_blocks(
     })
 }
 
-/// Geodesic distances ÷ √area from each landmark (heat method), $n\times l$.
+/// Geodesic distances ÷ √area from each landmark (heat method), $n\times l$;
+/// on the components a landmark is not on, its largest finite distance.
 fn landmark_distances(
     mesh: &cqhb_mesh::TriMesh,
     b: &SpectralBasis,
@@ -245,8 +246,15 @@ fn landmark_distances(
     let mut d = geo.distances(points)?;
     let s = 1.0 / b.laplacian.mass.total().sqrt();
     for j in 0..d.ncols() {
+        // a vertex the landmark cannot reach (another component) is as far
+        // as the farthest one it reaches: features must stay finite
+        let far = (0..d.nrows())
+            .map(|i| d[(i, j)])
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max);
         for i in 0..d.nrows() {
-            d[(i, j)] *= s;
+            let x = d[(i, j)];
+            d[(i, j)] = s * if x.is_finite() { x } else { far };
         }
     }
     Ok(d)
