@@ -204,17 +204,26 @@ pub fn run_pipeline(
 }
 
 /// `couple.json` without the optimizer part (added by [`write_outputs`]);
-/// `files[e]` describes link `e` (its file or files).
+/// `files[e]` describes link `e` (its file or files). `meshes` are the
+/// inputs, named as in `names`: their geometry is reported (and warned
+/// about, [`crate::geometry`]).
 pub fn couple_report(
     params: Value,
     names: &[String],
+    meshes: &[&TriMesh],
     out: &pipeline::Output,
     files: &[Value],
     t0: Instant,
 ) -> Value {
+    let geometry: Vec<Value> = names
+        .iter()
+        .zip(meshes)
+        .zip(&out.bases)
+        .map(|((n, m), b)| crate::geometry::report_and_warn(n, m, &b.laplacian_info))
+        .collect();
     json!({
         "parameters": params,
-        "meshes": meshes_json(names, &out.bases, &out.coupled),
+        "meshes": meshes_json(names, &out.bases, &geometry, &out.coupled),
         "couplings": couplings_json(&out.links, files, &out.coupled),
         "timings_s": {
             "eigensolve": out.coupled.info.timings.eigensolve,
@@ -516,7 +525,12 @@ pub fn parameters_json(o: &Options) -> Value {
 
 /// Per mesh: name, vertices, the off/diag ratio of $\hat\Phi^\top W\hat\Phi$
 /// uncoupled (the start) and coupled, eigensolve seconds.
-pub fn meshes_json(names: &[String], bases: &[SpectralBasis], c: &CoupledBases) -> Value {
+pub fn meshes_json(
+    names: &[String],
+    bases: &[SpectralBasis],
+    geometry: &[Value],
+    c: &CoupledBases,
+) -> Value {
     Value::Array(
         names
             .iter()
@@ -527,6 +541,7 @@ pub fn meshes_json(names: &[String], bases: &[SpectralBasis], c: &CoupledBases) 
                     "index": i,
                     "path": name,
                     "vertices": b.n(),
+                    "geometry": geometry.get(i),
                     "off_diag_ratio": {
                         "uncoupled": c.info.initial_off_diagonal_ratio[i],
                         "coupled": c.info.off_diagonal_ratio[i],
@@ -667,7 +682,8 @@ pub fn run(args: CoupleArgs) -> Result<()> {
         );
         m.insert("functions".into(), json!(args.functions));
     }
-    let report = couple_report(params, &names, &out, &files, t0);
+    let mesh_refs: Vec<&TriMesh> = refs.iter().map(|(_, m)| *m).collect();
+    let report = couple_report(params, &names, &mesh_refs, &out, &files, t0);
     write_outputs(&args.out, &out, report)?;
     print_summary(&names, &out);
     if !out.coupled.info.converged {

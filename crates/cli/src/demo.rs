@@ -114,7 +114,14 @@ pub fn run(args: DemoArgs) -> Result<()> {
     write_pictures(dir, &pair.meshes, &coupled.bases, [&c_eig, &c_coupled])?;
 
     let files = [json!({ "file": "corr.txt" })];
-    let report = couple_report(parameters_json(&opts), &names, &out, &files, t0);
+    let report = couple_report(
+        parameters_json(&opts),
+        &names,
+        &[&pair.meshes[0], &pair.meshes[1]],
+        &out,
+        &files,
+        t0,
+    );
     write_outputs(dir, &out, report)?;
     let demo = json!({
         "level": args.level,

@@ -16,8 +16,9 @@ pub fn run(args: EigsArgs) -> Result<()> {
         ..cqhb_laplacian::Params::default()
     };
     let name = args.mesh.display().to_string();
-    let (lap, _) = assemble(&mesh, &lap_params)
+    let (lap, lap_info) = assemble(&mesh, &lap_params)
         .with_context(|| format!("{name}: cannot assemble the Laplacian"))?;
+    let geometry = crate::geometry::report_and_warn(&name, &mesh, &lap_info);
     let mass = match &lap.mass {
         Mass::Diagonal(d) => MassMatrix::Diagonal(d),
         Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
@@ -46,6 +47,6 @@ pub fn run(args: EigsArgs) -> Result<()> {
         eprintln!();
     }
     let eigen = result.with_context(|| format!("{name}: eigensolve"))?;
-    cqhb_io::eigs_dir::write(&args.out, &eigen)?;
+    cqhb_io::eigs_dir::write_with_mesh(&args.out, &eigen, &geometry)?;
     Ok(())
 }

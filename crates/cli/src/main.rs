@@ -17,6 +17,7 @@ mod edit;
 mod eigs;
 mod eval;
 mod generate;
+mod geometry;
 mod info;
 mod laplacian;
 mod matching;

@@ -84,6 +84,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
     };
     let t_eigs = Instant::now();
     let bases = compute_bases(&refs, &opts.params.basis, opts.quiet)?;
+    let geometry = [(&m1, &bases[0]), (&m2, &bases[1])]
+        .map(|(m, b)| crate::geometry::report_and_warn(&m.0, &m.1, &b.laplacian_info));
     let eigensolve = t_eigs.elapsed().as_secs_f64();
     let params = MatchParams {
         method: match args.method {
@@ -158,8 +160,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             "truth_one_based": args.truth_one_based,
         },
         "meshes": [
-            { "path": m1.0, "vertices": m1.1.n_vertices() },
-            { "path": m2.0, "vertices": m2.1.n_vertices() },
+            { "path": m1.0, "vertices": m1.1.n_vertices(), "geometry": geometry[0] },
+            { "path": m2.0, "vertices": m2.1.n_vertices(), "geometry": geometry[1] },
         ],
         "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),

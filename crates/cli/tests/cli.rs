@@ -454,3 +454,82 @@ fn eval_across_two_components_is_infinite_not_finite() {
     assert_eq!(j["mean_geodesic_error_reachable"].as_f64(), Some(m));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15, item 4: a mesh whose faces all have zero area got a
+/// spectrum (eigenvalues up to 2.5e8), exit 0, no warning. Now it is
+/// refused (exit 2, nothing usable); and a mesh with some degenerate faces
+/// gets one warning line and the counts in `eigs.json`, `match.json`'s
+/// meshes likewise.
+#[test]
+fn degenerate_geometry_is_refused_or_reported() {
+    let d = tmp_dir("degenerate-geometry");
+    let flat = d.join("flat.off");
+    std::fs::write(
+        &flat,
+        "OFF\n5 3 0\n0 0 0\n1 0 0\n2 0 0\n3 0 0\n4 0 0\n3 0 1 2\n3 1 2 3\n3 2 3 4\n",
+    )
+    .unwrap();
+    let out = d.join("flat-eigs");
+    let r = cqhb(&["eigs", s(&flat), "--k", "2", "--out", s(&out)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("none of the 3 faces is usable"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.join("eigs.json").exists());
+
+    // an icosphere plus one collapsed face on three collinear new vertices
+    let ico = d.join("ico.off");
+    let r = cqhb(&["generate", "icosphere", "--level", "2", s(&ico)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&ico).unwrap();
+    let mut lines: Vec<String> = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(String::from)
+        .collect();
+    let counts: Vec<usize> = lines[1]
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let (nv, nf) = (counts[0], counts[1]);
+    lines[1] = format!("{} {} 0", nv + 3, nf + 1);
+    let mut body = lines[..2 + nv].to_vec();
+    body.extend(["5 5 5".into(), "6 5 5".into(), "7 5 5".into()]);
+    body.extend(lines[2 + nv..].iter().cloned());
+    body.push(format!("3 {} {} {}", nv, nv + 1, nv + 2));
+    let bad = d.join("ico-plus-sliver.off");
+    std::fs::write(&bad, body.join("\n") + "\n").unwrap();
+    let out = d.join("bad-eigs");
+    let r = cqhb(&["eigs", s(&bad), "--k", "6", "--out", s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let warnings: Vec<&str> = r
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{}", r.stderr);
+    assert!(
+        warnings[0].contains("1 of 321 faces degenerate")
+            && warnings[0].contains("2 connected components"),
+        "{}",
+        warnings[0]
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eigs.json")).unwrap()).unwrap();
+    assert_eq!(j["mesh"]["degenerate_faces"]["count"], 1);
+    assert_eq!(j["mesh"]["degenerate_faces"]["collapsed"], 1);
+    assert_eq!(j["mesh"]["components"], 2);
+    assert_eq!(j["mesh"]["unreferenced_vertices"], 0);
+    // a clean mesh: no warning, the counts all zero
+    let out = d.join("ico-eigs");
+    let r = cqhb(&["eigs", s(&ico), "--k", "6", "--out", s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(!r.stderr.contains("warning:"), "{}", r.stderr);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eigs.json")).unwrap()).unwrap();
+    assert_eq!(j["mesh"]["degenerate_faces"]["count"], 0);
+    assert_eq!(j["mesh"]["components"], 1);
+    std::fs::remove_dir_all(&d).unwrap();
+}

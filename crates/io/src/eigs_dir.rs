@@ -98,6 +98,23 @@ fn info_json(info: &Info) -> Value {
 /// [`Error::Io`] when `dir` cannot be created; [`Error::Write`] naming the
 /// file that cannot be written.
 pub fn write(dir: &Path, eig: &Eigen) -> Result<(), Error> {
+    write_report(dir, eig, report_json(eig))
+}
+
+/// [`write`], with `mesh` (what the caller found about the input mesh: its
+/// degenerate faces, components, …) recorded as `eigs.json`'s `mesh` key.
+///
+/// # Errors
+/// As [`write`].
+pub fn write_with_mesh(dir: &Path, eig: &Eigen, mesh: &Value) -> Result<(), Error> {
+    let mut report = report_json(eig);
+    if let Value::Object(m) = &mut report {
+        m.insert("mesh".into(), mesh.clone());
+    }
+    write_report(dir, eig, report)
+}
+
+fn write_report(dir: &Path, eig: &Eigen, report: Value) -> Result<(), Error> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
@@ -108,7 +125,7 @@ pub fn write(dir: &Path, eig: &Eigen) -> Result<(), Error> {
         &npy::encode_matrix(eig.vectors.as_ref()),
     )?;
     let path = dir.join(EIGS_JSON);
-    let mut json = serde_json::to_vec_pretty(&report_json(eig)).map_err(|source| Error::Json {
+    let mut json = serde_json::to_vec_pretty(&report).map_err(|source| Error::Json {
         path: path.clone(),
         source,
     })?;

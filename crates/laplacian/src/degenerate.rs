@@ -123,6 +123,14 @@ pub(crate) fn classify(
                 }
             }
         }
+        // Mollification repairs a few bad faces of a surface; when every
+        // face is degenerate there is no surface to repair (a spectrum of
+        // the shifted lengths alone would be made up).
+        if degenerate.count() == tris.len() {
+            return Err(LaplacianError::NoUsableFaces {
+                n_faces: tris.len(),
+            });
+        }
         match policy {
             DegeneratePolicy::Mollify { .. } => {
                 delta = mollify_delta(min_margin, mean_length, epsilon)

@@ -47,6 +47,8 @@ pub struct BasisTimings {
 pub struct SpectralBasis {
     /// $W$ and $D$.
     pub laplacian: Laplacian,
+    /// The assembly's report: degenerate faces, unused vertices, sizes.
+    pub laplacian_info: cqhb_laplacian::Info,
     /// $\bar\Lambda$, $\bar\Phi$ ($n\times k'$) and the solver's diagnostics.
     pub eigen: Eigen,
     /// Where the time went.
@@ -74,7 +76,7 @@ impl SpectralBasis {
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<Self, AppsError> {
         let t0 = Instant::now();
-        let (laplacian, _) = assemble(mesh, &params.laplacian)
+        let (laplacian, laplacian_info) = assemble(mesh, &params.laplacian)
             .map_err(|source| AppsError::Laplacian { shape, source })?;
         let assembly = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
@@ -87,6 +89,7 @@ impl SpectralBasis {
         let eigensolve = t1.elapsed().as_secs_f64();
         Ok(Self {
             laplacian,
+            laplacian_info,
             eigen,
             timings: BasisTimings {
                 assembly,
