@@ -278,7 +278,7 @@ fn read_correspondences(
     let mut out = Vec::new();
     for spec in &args.corr {
         let (i, j, file) = parse_indexed_spec("--corr", "I:J:FILE", spec, meshes.len())?;
-        let pairs = read_pairs_spec(&file, base, [&meshes[i], &meshes[j]])?;
+        let pairs = read_correspondences_spec(&file, base, [&meshes[i], &meshes[j]])?;
         if pairs.is_empty() {
             return Err(input_error!("--corr {spec:?}: no correspondences"));
         }
@@ -437,6 +437,11 @@ pub fn read_pairs_spec(
         }
         let la = cqhb_mesh::corr::read_index_list(a, base, Some(ni))?;
         let lb = cqhb_mesh::corr::read_index_list(b, base, Some(nj))?;
+        for (file, list) in [(a, &la), (b, &lb)] {
+            if let Some(w) = vts_base_warning(file, base, list) {
+                eprintln!("{w}");
+            }
+        }
         return cqhb_mesh::corr::pairs_from_lists(&la, &lb)
             .with_context(|| format!("{a} and {b}"))
             .map_err(|e| input_error!("{e:#}"));
@@ -446,6 +451,43 @@ pub fn read_pairs_spec(
         base,
         [Some(ni), Some(nj)],
     )?)
+}
+
+/// The warning for a `.vts` file read 0-based that holds no vertex 0: the
+/// format is 1-based by convention (TOSCA, SHREC'19, MATLAB), and a 1-based
+/// list read 0-based shifts every correspondence by one vertex without an
+/// error unless it reaches past the end.
+fn vts_base_warning(file: &str, base: IndexBase, list: &[u32]) -> Option<String> {
+    let vts = Path::new(file)
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("vts"));
+    (vts && base == IndexBase::Zero && !list.is_empty() && !list.contains(&0)).then(|| {
+        format!(
+            "warning: {file}: read 0-based, but it holds no vertex 0 and .vts files are usually 1-based: pass the one-based flag if it is"
+        )
+    })
+}
+
+/// [`read_pairs_spec`] for correspondences that drive a computation: a pair
+/// given more than once counts once (a repeated row would weigh it twice
+/// in the coupling and in the point count), with a warning naming how many
+/// were dropped.
+pub fn read_correspondences_spec(
+    spec: &str,
+    base: IndexBase,
+    m: [&(String, TriMesh); 2],
+) -> Result<Vec<[u32; 2]>> {
+    let pairs = read_pairs_spec(spec, base, m)?;
+    let mut seen = std::collections::HashSet::with_capacity(pairs.len());
+    let unique: Vec<[u32; 2]> = pairs.iter().copied().filter(|p| seen.insert(*p)).collect();
+    if unique.len() < pairs.len() {
+        eprintln!(
+            "warning: {spec}: {} repeated pairs dropped, {} distinct pairs kept",
+            pairs.len() - unique.len(),
+            unique.len()
+        );
+    }
+    Ok(unique)
 }
 
 /// Writes `coupled_I.npy`, `coeffs_I.npy`, `evals_I.npy` and `couple.json`
@@ -752,7 +794,8 @@ pub fn coupled_pair(
     let meshes = [read_named(paths[0], None)?, read_named(paths[1], None)?];
     let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
     let mut opts = validate_options(options, &refs)?;
-    let pairs = read_pairs_spec(spec, index_base(corr_one_based), [&meshes[0], &meshes[1]])?;
+    let pairs =
+        read_correspondences_spec(spec, index_base(corr_one_based), [&meshes[0], &meshes[1]])?;
     if pairs.is_empty() {
         return Err(input_error!("--corr {spec:?}: no correspondences"));
     }
@@ -776,4 +819,22 @@ pub fn coupled_pair(
         coupled: out.coupled,
         options: opts,
     })
+}
+
+#[cfg(test)]
+mod vts_tests {
+    use super::*;
+
+    /// Issue #15, item 10: `.vts` files read without the one-based flag
+    /// were accepted silently. A list with no vertex 0 read 0-based warns;
+    /// one with a 0, a 1-based reading, or another extension does not.
+    #[test]
+    fn vts_read_0_based_without_a_vertex_0_warns() {
+        let w = vts_base_warning("a/8_man_01.vts", IndexBase::Zero, &[4, 7, 1]);
+        assert!(w.is_some_and(|w| w.contains("8_man_01.vts") && w.contains("1-based")));
+        assert!(vts_base_warning("a.VTS", IndexBase::Zero, &[4, 7, 1]).is_some());
+        assert!(vts_base_warning("a.vts", IndexBase::Zero, &[4, 0, 1]).is_none());
+        assert!(vts_base_warning("a.vts", IndexBase::One, &[4, 7, 1]).is_none());
+        assert!(vts_base_warning("a.txt", IndexBase::Zero, &[4, 7, 1]).is_none());
+    }
 }

@@ -17,7 +17,10 @@ use cqhb_mesh::corr::IndexBase;
 use serde_json::json;
 
 use crate::args::{MatchArgs, MethodArg, RefineArg};
-use crate::cmd_couple::{compute_bases, index_base, read_named, read_pairs_spec, validate_options};
+use crate::cmd_couple::{
+    compute_bases, index_base, read_correspondences_spec, read_named, read_pairs_spec,
+    validate_options,
+};
 use crate::input_error;
 
 /// `--refine zoomout`'s final map size when `--zoomout-k` is not given.
@@ -67,7 +70,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             }
         }
     }
-    let mut pairs = read_pairs_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
+    let mut pairs =
+        read_correspondences_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
     if let Some(l) = args.sample {
         pairs = subsample(&pairs, &m1.1, l);
     }

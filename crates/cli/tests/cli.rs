@@ -533,3 +533,48 @@ fn degenerate_geometry_is_refused_or_reported() {
     assert_eq!(j["mesh"]["components"], 1);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15, item 10: duplicate correspondence pairs were counted twice
+/// (22 copies of one pair reported as "22 points"). A repeated pair now
+/// counts once, with a warning saying how many were dropped.
+#[test]
+fn repeated_correspondences_count_once() {
+    let d = tmp_dir("repeated-corr");
+    let demo = d.join("demo");
+    assert_eq!(
+        cqhb(&["demo", "--level", "2", "--out", s(&demo), "--quiet"]).code,
+        0
+    );
+    let corr = std::fs::read_to_string(demo.join("corr.txt")).unwrap();
+    let rows: Vec<&str> = corr
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .collect();
+    let mut repeated: Vec<&str> = vec![rows[0]; 22];
+    repeated.extend(&rows[1..]);
+    let file = d.join("repeated.txt");
+    std::fs::write(&file, repeated.join("\n") + "\n").unwrap();
+    let out = d.join("match");
+    let r = cqhb(&[
+        "match",
+        s(&demo.join("shape_0.off")),
+        s(&demo.join("shape_1.off")),
+        "--corr",
+        s(&file),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(&format!(
+            "21 repeated pairs dropped, {} distinct pairs kept",
+            rows.len()
+        )),
+        "{}",
+        r.stderr
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("match.json")).unwrap()).unwrap();
+    assert_eq!(j["parameters"]["points"], rows.len());
+    std::fs::remove_dir_all(&d).unwrap();
+}
