@@ -309,11 +309,19 @@ pub fn render_scene(
         scale = 1.0;
     }
     let (cx, cy) = (0.5 * (e[0] + e[1]), 0.5 * (e[2] + e[3]));
+    // depth in pixels from the nearest vertex, so that it fits an f32 at
+    // any finite scale of the scene (the raw depth of a mesh at 1e150
+    // overflowed to infinity and nothing passed the depth test)
+    let z0 = views
+        .iter()
+        .flatten()
+        .map(|q| q[2])
+        .fold(f64::INFINITY, f64::min);
     let to_screen = |q: [f64; 3]| -> [f32; 3] {
         [
             (0.5 * w + (q[0] - cx) * scale) as f32,
             (0.5 * h - (q[1] - cy) * scale) as f32,
-            q[2] as f32,
+            ((q[2] - z0) * scale) as f32,
         ]
     };
 
@@ -341,8 +349,7 @@ pub fn render_scene(
         let normals: Vec<[f32; 3]> = if shading == Shading::Unlit {
             Vec::new()
         } else {
-            m.mesh
-                .vertex_normals()
+            unit_scale_normals(m.mesh)
                 .into_iter()
                 .map(|n| {
                     [
@@ -428,6 +435,28 @@ pub fn render_scene(
 /// [`cqhb_mesh::colormap::map_scalars`] (default range, degenerate ranges,
 /// infinities, reversed ranges); NaN stays NaN. The range is finite (checked
 /// by the caller).
+/// The vertex normals of `mesh` computed on a copy scaled by a power of two
+/// to unit size: the same normals (the scaling is exact unless it
+/// underflows), also
+/// for meshes so large or small that the cross products of their edges
+/// overflow or underflow.
+fn unit_scale_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
+    let big = mesh
+        .positions()
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(big.is_finite() && big > 0.0) {
+        return mesh.vertex_normals();
+    }
+    let s = 2f64.powi(-(big.log2().floor() as i32));
+    let scaled: Vec<[f64; 3]> = mesh.positions().iter().map(|p| p.map(|x| x * s)).collect();
+    match TriMesh::new(scaled, mesh.triangles().to_vec()) {
+        Ok(m) => m.vertex_normals(),
+        Err(_) => mesh.vertex_normals(),
+    }
+}
+
 fn normalized(values: &[f64], map: Colormap, range: Option<(f64, f64)>) -> Vec<f32> {
     let (lo, hi) = range.unwrap_or_else(|| map.default_range(values));
     let width = hi - lo;

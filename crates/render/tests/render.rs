@@ -435,3 +435,50 @@ fn grid_layout_places_panels_and_titles() {
     );
     assert!(grid.compose(&[]).is_err());
 }
+
+/// Issue #15, item 10: a mesh at 1e150 scale rendered a blank PNG (its
+/// depth overflowed an f32, its normals' cross products the f64 range).
+/// The picture of a sphere does not depend on its scale: at 1e150 and at
+/// 1e-150 it covers the same pixels with nearly the same shading as at 1.
+#[test]
+fn the_picture_does_not_depend_on_the_scale() {
+    let sphere = cqhb_mesh::synthetic::icosphere(3).unwrap();
+    let params = MeshParams {
+        width: 80,
+        height: 80,
+        ..MeshParams::default()
+    };
+    let base = render_mesh(&sphere, None, &Camera::front(), &params).unwrap();
+    let background = base.get(0, 0).unwrap();
+    let covered = |img: &cqhb_render::Image| {
+        (0..80)
+            .flat_map(|y| (0..80).map(move |x| (x, y)))
+            .filter(|&(x, y)| img.get(x, y) != Some(background))
+            .count()
+    };
+    let n = covered(&base);
+    assert!(n > 1000, "{n} pixels");
+    for scale in [1e150, 1e-150] {
+        let big = TriMesh::new(
+            sphere
+                .positions()
+                .iter()
+                .map(|p| p.map(|x| x * scale))
+                .collect(),
+            sphere.triangles().to_vec(),
+        )
+        .unwrap();
+        let img = render_mesh(&big, None, &Camera::front(), &params).unwrap();
+        let m = covered(&img);
+        assert!(
+            m.abs_diff(n) <= n / 100,
+            "scale {scale}: {m} pixels against {n}"
+        );
+        let (x, y) = (40, 40);
+        let (a, b) = (base.get(x, y).unwrap(), img.get(x, y).unwrap());
+        assert!(
+            (0..3).all(|c| (i32::from(a.0[c]) - i32::from(b.0[c])).abs() <= 2),
+            "scale {scale}: {a:?} against {b:?}"
+        );
+    }
+}
