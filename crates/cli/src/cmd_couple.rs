@@ -295,7 +295,7 @@ fn read_correspondences(
 /// An `n × q` float64 matrix from a `.npy` file (a vector is one column),
 /// with one row per vertex of `mesh`.
 fn read_function_matrix(path: &str, mesh: &(String, TriMesh)) -> Result<Mat<f64>> {
-    let bytes = std::fs::read(path)
+    let bytes = cqhb_mesh::io::read_regular_file(Path::new(path))
         .with_context(|| format!("{path}: cannot read the functions"))
         .map_err(|e| input_error!("{e:#}"))?;
     let Some((shape, data)) = cqhb_io::npy::decode(&bytes) else {
@@ -374,7 +374,7 @@ fn read_function_links(
 /// non-negative.
 fn read_weights(path: &Path, k: usize) -> Result<Vec<f64>> {
     let name = path.display();
-    let text = std::fs::read_to_string(path)
+    let text = crate::read_text(path)
         .with_context(|| format!("{name}: cannot read the weights"))
         .map_err(|e| input_error!("{e:#}"))?;
     let mut weights = Vec::new();

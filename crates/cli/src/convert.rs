@@ -43,7 +43,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
 
 /// One finite number per line (blank lines and `#` comments skipped), exactly `n` of them.
 fn read_scalars(path: &Path, n: usize) -> Result<Vec<f64>> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::read_text(path)
         .with_context(|| format!("{}: cannot read the scalar field", path.display()))
         .map_err(|e| input_error!("{e:#}"))?;
     let mut values = Vec::with_capacity(n.min(text.len() / 2 + 1));

@@ -17,7 +17,7 @@ fn read_anchors(
     n: usize,
 ) -> Result<(Vec<usize>, Vec<[f64; 3]>)> {
     let name = path.display();
-    let text = std::fs::read_to_string(path)
+    let text = crate::read_text(path)
         .with_context(|| format!("{name}: cannot read the anchors"))
         .map_err(|e| input_error!("{e:#}"))?;
     let (mut vertices, mut disp) = (Vec::new(), Vec::new());

@@ -48,6 +48,18 @@ macro_rules! input_error {
 }
 pub(crate) use input_error;
 
+/// The text of an input file: a regular file
+/// ([`cqhb_mesh::io::read_regular_file`], never a FIFO or device) of UTF-8.
+pub(crate) fn read_text(path: &std::path::Path) -> anyhow::Result<String> {
+    let bytes = cqhb_mesh::io::read_regular_file(path)?;
+    String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 fn run(cli: args::Cli) -> anyhow::Result<()> {
     outputs::check(&cli.command)?;
     match cli.command {

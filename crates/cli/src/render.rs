@@ -22,7 +22,7 @@ pub fn camera(view: ViewArg) -> Camera {
 /// Column `column` of a float64 `.npy` vector or C-order matrix with `n` rows.
 pub fn read_field(path: &std::path::Path, column: usize, n: usize) -> Result<Vec<f64>> {
     let name = path.display();
-    let bytes = std::fs::read(path)
+    let bytes = cqhb_mesh::io::read_regular_file(path)
         .with_context(|| format!("{name}: cannot read the field"))
         .map_err(|e| input_error!("{e:#}"))?;
     let (shape, data) = cqhb_io::npy::decode(&bytes)

@@ -578,3 +578,75 @@ fn repeated_correspondences_count_once() {
     assert_eq!(j["parameters"]["points"], rows.len());
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15: inputs where reading could block or never end — a FIFO, a
+/// device such as /dev/zero — are refused at once (exit 2, naming the
+/// path), as meshes and as correspondence files; a regular file behind a
+/// symlink is still read.
+#[cfg(unix)]
+#[test]
+fn fifos_and_devices_are_refused_as_inputs() {
+    let d = tmp_dir("special-inputs");
+    let fifo = d.join("mesh.off");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let ico = d.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "3", s(&ico)]).code,
+        0
+    );
+    let link = d.join("link.off");
+    std::os::unix::fs::symlink(&ico, &link).unwrap();
+    let run = |args: &[&str]| {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_cqhb"))
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                let mut err = String::new();
+                std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+                return (status.code().unwrap_or(-1), err);
+            }
+            if start.elapsed() > Duration::from_secs(20) {
+                let _ = child.kill();
+                panic!("cqhb {args:?} hangs");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    };
+    let (code, err) = run(&["info", s(&fifo)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("mesh.off") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let (code, err) = run(&["info", "--format", "off", "/dev/zero"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("/dev/zero") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let (code, err) = run(&[
+        "match",
+        s(&ico),
+        s(&ico),
+        "--corr",
+        s(&fifo),
+        "--out",
+        s(&d.join("m")),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+    let (code, err) = run(&["info", s(&link)]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}

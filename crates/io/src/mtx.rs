@@ -313,13 +313,12 @@ pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry),
 /// Reads the Matrix Market file at `path`.
 ///
 /// # Errors
-/// [`Error::Io`], or [`Error::InFile`] wrapping the
-/// [`read_mtx`] error with the file's name.
+/// [`Error::Write`] when the file cannot be read or is not a regular
+/// file, or [`Error::InFile`] wrapping the [`read_mtx`] error with the
+/// file's name.
 pub fn read_mtx_path(path: &Path) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    // a regular file only: a FIFO would block, a device never end
+    let bytes = cqhb_mesh::io::read_regular_file(path)?;
     read_mtx(&bytes).map_err(|e| e.in_file(path))
 }
 

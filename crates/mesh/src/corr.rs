@@ -143,7 +143,7 @@ pub fn parse_pairs(
 }
 
 fn read_file(path: &Path) -> Result<Vec<u8>, Error> {
-    std::fs::read(path).map_err(|e| Error::io(path, e))
+    crate::io::read_regular_file(path)
 }
 
 /// Reads a `.vts` file (1-based, one index a line) as 0-based indices.

@@ -166,12 +166,35 @@ pub fn read_path(path: impl AsRef<Path>, format: Option<Format>) -> Result<TriMe
             path: path.to_path_buf(),
         })?,
     };
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = read_regular_file(path)?;
     let parsed = match format {
         Format::Gltf | Format::Glb => gltf::read(&bytes, path.parent()),
         _ => read_bytes(&bytes, format),
     };
     parsed.map_err(|e| Error::Parse(e.with_file(path)))
+}
+
+/// The bytes of the input file `path`, refused unless it is a regular file
+/// (after symlinks): reading a FIFO blocks until something writes to it,
+/// and a device such as `/dev/zero` never ends, so neither may be an input.
+///
+/// # Errors
+/// [`Error::Io`] naming the path, for a missing or unreadable file or one
+/// that is not a regular file (a folder, FIFO, socket or device).
+pub fn read_regular_file(path: &Path) -> Result<Vec<u8>, Error> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if !meta.is_file() {
+        let kind = if meta.is_dir() {
+            "a folder"
+        } else {
+            "not a regular file (a FIFO, socket or device)"
+        };
+        return Err(Error::io(
+            path,
+            std::io::Error::new(std::io::ErrorKind::InvalidInput, kind),
+        ));
+    }
+    std::fs::read(path).map_err(|e| Error::io(path, e))
 }
 
 /// Serializes a mesh to bytes.
