@@ -57,9 +57,8 @@ pub enum Error {
         #[source]
         source: serde_json::Error,
     },
-    /// Writing a file failed (from [`cqhb_mesh::io::write_atomic`]), or
-    /// reading one ([`cqhb_mesh::io::read_regular_file`]: missing, not a
-    /// regular file); the error names the file.
+    /// Writing a file failed (from [`cqhb_mesh::io::write_atomic`], whose
+    /// error names the file).
     #[error(transparent)]
     Write(#[from] cqhb_mesh::Error),
 }

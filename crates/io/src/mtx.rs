@@ -313,12 +313,15 @@ pub fn read_mtx(bytes: &[u8]) -> Result<(SparseColMat<usize, f64>, MtxSymmetry),
 /// Reads the Matrix Market file at `path`.
 ///
 /// # Errors
-/// [`Error::Write`] when the file cannot be read or is not a regular
-/// file, or [`Error::InFile`] wrapping the [`read_mtx`] error with the
-/// file's name.
+/// [`Error::Io`] when the file cannot be read or is not a regular file,
+/// or [`Error::InFile`] wrapping the [`read_mtx`] error with the file's
+/// name.
 pub fn read_mtx_path(path: &Path) -> Result<(SparseColMat<usize, f64>, MtxSymmetry), Error> {
     // a regular file only: a FIFO would block, a device never end
-    let bytes = cqhb_mesh::io::read_regular_file(path)?;
+    let bytes = cqhb_mesh::io::read_regular_file(path).map_err(|e| match e {
+        cqhb_mesh::Error::Io { path, source } => Error::Io { path, source },
+        other => Error::Write(other),
+    })?;
     read_mtx(&bytes).map_err(|e| e.in_file(path))
 }
 
