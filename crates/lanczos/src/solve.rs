@@ -306,6 +306,39 @@ fn solve_one_shift(
         if expected == found {
             return Ok(finish(info, t_solve, &lambda, &locked, &sel));
         }
+        // Fewer found than counted because the farthest selected value is
+        // one copy of a multiple eigenvalue whose other copies the basis
+        // could not all lock: then the count just *below* that cluster must
+        // match, and the selected copies are eigenpairs by their residuals.
+        if found < expected && sel_min >= sigma {
+            let cluster_min = lambda
+                .iter()
+                .copied()
+                .filter(|l| (l - sel_max).abs() <= tol)
+                .fold(sel_max, f64::min);
+            let below = gap_below(cluster_min, &known, tol, margin);
+            if below > lo {
+                let t = Instant::now();
+                let nu_below = fact.inertia_at(pencil, below)?.negative;
+                info.factorizations += 1;
+                info.factor_seconds += t.elapsed().as_secs_f64();
+                let found_below = lambda.iter().filter(|&&l| l >= lo && l < below).count();
+                let selected_below = sel.iter().filter(|&&i| lambda[i] < below).count();
+                let check = InertiaCheck {
+                    lo,
+                    hi: below,
+                    expected: nu_below.saturating_sub(nu_lo),
+                    found: found_below,
+                };
+                info.inertia_checks.push(check);
+                if check.expected == found_below
+                    && selected_below == found_below
+                    && selected_below < sel.len()
+                {
+                    return Ok(finish(info, t_solve, &lambda, &locked, &sel));
+                }
+            }
+        }
         let (more, deflated) =
             retry_missing(&check, locked, &mut attempt, params.inertia_retries, 0)?;
         nev = more;

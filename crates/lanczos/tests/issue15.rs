@@ -109,3 +109,53 @@ fn no_convergence_suggests_what_to_try() {
         "{err}"
     );
 }
+
+/// `count` disjoint copies of `mesh`, 3 apart along x.
+fn copies(mesh: &TriMesh, count: usize) -> TriMesh {
+    let n = mesh.n_vertices() as u32;
+    let mut pos = Vec::new();
+    let mut tris = Vec::new();
+    for c in 0..count {
+        pos.extend(
+            mesh.positions()
+                .iter()
+                .map(|p| [p[0] + 3.0 * c as f64, p[1], p[2]]),
+        );
+        tris.extend(mesh.triangles().iter().map(|t| t.map(|v| v + c as u32 * n)));
+    }
+    TriMesh::new(pos, tris).unwrap()
+}
+
+/// Issue #15, item 6: 61 spheres, `k = 66` failed ("98 of 66 eigenpairs
+/// converged"): past the 61 zeros the wanted values are 5 of the 183
+/// copies of one sphere's first non-zero eigenvalue, more copies than the
+/// basis can lock. The count just below that cluster proves nothing is
+/// missing; the values are the single sphere's.
+#[test]
+fn a_wanted_cluster_with_more_copies_than_the_basis_holds() {
+    let one = icosphere(1).unwrap();
+    let lap1 = common::laplacian(&one);
+    let single = solve(&common::pencil(&lap1), &Params::with_k(4)).unwrap();
+    let lambda_1 = single.values[1];
+    let mesh = copies(&one, 61);
+    let lap = common::laplacian(&mesh);
+    let p = common::pencil(&lap);
+    for k in [64, 66, 100] {
+        let eig = solve(&p, &Params::with_k(k)).unwrap();
+        let res = cqhb_lanczos::backward_errors(&p, &eig.values, eig.vectors.as_ref());
+        assert!(res.iter().all(|r| *r <= 1e-9), "k {k}: {res:?}");
+        // 183 copies deflated against each other: orthonormal to ~1e-10
+        let orth = common::b_orthonormality_error(&p, &eig.vectors);
+        assert!(orth <= 1e-9, "k {k}: B-orthonormality error {orth:e}");
+        assert_eq!(eig.values.len(), k);
+        for (i, v) in eig.values.iter().enumerate() {
+            let want = if i < 61 { 0.0 } else { lambda_1 };
+            assert!(
+                (v - want).abs() < 1e-8 * lambda_1,
+                "k {k}: λ_{i} = {v}, want {want}"
+            );
+        }
+        let last = eig.info.inertia_checks.last().unwrap();
+        assert_eq!((last.expected, last.found), (61, 61), "k {k}");
+    }
+}

@@ -56,6 +56,10 @@ use crate::rng::SplitMix64;
 use orthogonalize::{Scratch, orthonormalize, randomize};
 use restart::{multiply_in_place, ritz};
 
+/// Two Ritz values closer than this (relative) are copies of one value
+/// when their estimates do not already say so.
+const COPY_REL: f64 = 1e-8;
+
 /// A Ritz pair is a candidate for the true-residual check when its
 /// backward error from the Krylov–Schur relation is below this multiple of
 /// the tolerance.
@@ -375,7 +379,22 @@ pub(crate) fn run<O: Operator>(
             let mut mods: Vec<f64> = theta_l.iter().map(|t| t.abs()).collect();
             mods.sort_by(|a, c| c.total_cmp(a));
             let kth = mods[cfg.nev - 1];
-            if kth > reach {
+            // Once no more pairs can be locked, unconverged Ritz values
+            // that may be further copies of the nev-th value (their
+            // interval |θ| ± estimate holds it) no longer hold the
+            // iteration: a multiple eigenvalue can have more copies than
+            // the basis locks (61 spheres: 183 copies of their first
+            // non-zero eigenvalue), and any nev − (pairs above it) of them
+            // are a right answer. The caller's inertia check proves that
+            // no other eigenvalue is missing.
+            let reach_other = kept
+                .iter()
+                .copied()
+                .chain(p..m_old)
+                .filter(|&i| (theta[i].abs() - kth).abs() > est[i].max(COPY_REL * kth))
+                .map(|i| theta[i].abs() + est[i])
+                .fold(0.0, f64::max);
+            if kth > reach || (nl >= nl_max && kth > reach_other) {
                 // The basis becomes the locked vectors (no copy).
                 let mut v = v;
                 v.truncate(n, nl);
