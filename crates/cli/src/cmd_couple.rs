@@ -31,6 +31,14 @@ use serde_json::{Value, json};
 
 use crate::args::{CoupleArgs, CoupleOptions, PenaltyArg};
 use crate::input_error;
+use crate::staging::{Layout, Staging};
+
+/// The files of `cqhb couple` ([`write_outputs`], for mesh `#`):
+/// `couple.json` last.
+const LAYOUT: Layout = Layout {
+    manifests: &["couple.json"],
+    files: &["coupled_#.npy", "coeffs_#.npy", "evals_#.npy"],
+};
 
 /// Validated [`CoupleOptions`]: the pipeline's parameters.
 pub struct Options {
@@ -440,9 +448,9 @@ pub fn read_pairs_spec(
 }
 
 /// Writes `coupled_I.npy`, `coeffs_I.npy`, `evals_I.npy` and `couple.json`
-/// (`report`, completed with the convergence flag and the optimizer's runs).
+/// (`report`, completed with the convergence flag and the optimizer's runs)
+/// into the existing folder `dir` (a [`Staging`] folder).
 pub fn write_outputs(dir: &Path, out: &pipeline::Output, mut report: Value) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let coupled = &out.coupled;
     for (i, (basis, (a, phi))) in out
         .bases
@@ -668,7 +676,9 @@ pub fn run(args: CoupleArgs) -> Result<()> {
         m.insert("functions".into(), json!(args.functions));
     }
     let report = couple_report(params, &names, &out, &files, t0);
-    write_outputs(&args.out, &out, report)?;
+    let staging = Staging::new(&args.out, LAYOUT)?;
+    write_outputs(staging.path(), &out, report)?;
+    staging.commit()?;
     print_summary(&names, &out);
     if !out.coupled.info.converged {
         let budget = opts.params.coupling.couple.optimizer.max_iterations;

@@ -16,7 +16,7 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use cqhb_apps::demo::demo_pair;
 use cqhb_apps::fmap::{fmap_from_p2p, off_diagonal_ratio};
 use cqhb_apps::pipeline::{Correspondence, Link};
@@ -31,9 +31,28 @@ use crate::cmd_couple::{
     couple_report, named, not_converged, parameters_json, pipeline_error, run_pipeline,
     validate_options, write_outputs,
 };
+use crate::staging::{Layout, Staging};
 
 /// How many coupled basis functions are written as coloured meshes.
 const PICTURED_FUNCTIONS: usize = 4;
+
+/// Every file of the demo folder, for shape `#` and function `#`: the
+/// outputs of `cqhb couple` among them, `couple.json` then `demo.json` last.
+const LAYOUT: Layout = Layout {
+    manifests: &["couple.json", "demo.json"],
+    files: &[
+        "shape_#.off",
+        "corr.txt",
+        "p2p_10.txt",
+        "truth.txt",
+        "coupled_#.npy",
+        "coeffs_#.npy",
+        "evals_#.npy",
+        "coupled_#_f#.glb",
+        "demo.png",
+        "fmap.png",
+    ],
+};
 
 pub fn run(args: DemoArgs) -> Result<()> {
     let t0 = Instant::now();
@@ -55,26 +74,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     opts.params
         .validate(&named(&refs))
         .map_err(|e| pipeline_error(e, &names))?;
-    let dir = &args.out;
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for (i, mesh) in pair.meshes.iter().enumerate() {
-        write_path(
-            mesh,
-            dir.join(format!("shape_{i}.off")),
-            None,
-            &WriteOptions::default(),
-        )?;
-    }
-    cqhb_mesh::corr::write_pairs(dir.join("corr.txt"), &corr.pairs, IndexBase::Zero)?;
-    let gt: Vec<u32> = pair.p2p_10.iter().map(|&v| v as u32).collect();
-    cqhb_mesh::corr::write_index_list(dir.join("p2p_10.txt"), &gt, IndexBase::Zero)?;
-    let truth: Vec<[u32; 2]> = gt
-        .iter()
-        .enumerate()
-        .map(|(v1, &v0)| [v0, v1 as u32])
-        .collect();
-    cqhb_mesh::corr::write_pairs(dir.join("truth.txt"), &truth, IndexBase::Zero)?;
-
+    let corr_pairs = corr.pairs.clone();
     let out = run_pipeline(&refs, &[Link::Points(corr)], &opts)?;
     let (bases, coupled) = (&out.bases, &out.coupled);
     let eigensolve = coupled.info.timings.eigensolve;
@@ -95,6 +95,26 @@ pub fn run(args: DemoArgs) -> Result<()> {
         off_diagonal_ratio(c_coupled.as_ref()),
     );
 
+    // Staged once the computation is done: an interrupt before leaves nothing.
+    let staging = Staging::new(&args.out, LAYOUT)?;
+    let dir = staging.path();
+    for (i, mesh) in pair.meshes.iter().enumerate() {
+        write_path(
+            mesh,
+            dir.join(format!("shape_{i}.off")),
+            None,
+            &WriteOptions::default(),
+        )?;
+    }
+    cqhb_mesh::corr::write_pairs(dir.join("corr.txt"), &corr_pairs, IndexBase::Zero)?;
+    let gt: Vec<u32> = pair.p2p_10.iter().map(|&v| v as u32).collect();
+    cqhb_mesh::corr::write_index_list(dir.join("p2p_10.txt"), &gt, IndexBase::Zero)?;
+    let truth: Vec<[u32; 2]> = gt
+        .iter()
+        .enumerate()
+        .map(|(v1, &v0)| [v0, v1 as u32])
+        .collect();
+    cqhb_mesh::corr::write_pairs(dir.join("truth.txt"), &truth, IndexBase::Zero)?;
     for (i, (mesh, phi)) in pair.meshes.iter().zip(&coupled.bases).enumerate() {
         for j in 1..=PICTURED_FUNCTIONS.min(k.saturating_sub(1)) {
             let values: Vec<f64> = (0..phi.nrows()).map(|v| phi[(v, j)]).collect();
@@ -131,6 +151,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
     let mut bytes = serde_json::to_vec_pretty(&demo)?;
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&dir.join("demo.json"), &bytes)?;
+    staging.commit()?;
+    let dir = &args.out;
 
     println!(
         "cqhb demo: an ellipsoid and a bumpy sphere ({} vertices each), {} correspondences, k = {k}, k' = {}",

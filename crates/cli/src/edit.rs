@@ -8,6 +8,7 @@ use serde_json::json;
 use crate::args::EditArgs;
 use crate::cmd_couple::coupled_pair;
 use crate::input_error;
+use crate::staging::{Layout, Staging};
 
 /// Lines `vertex dx dy dz` (blank lines and `#` comments skipped), vertices
 /// below `n` after removing the index base.
@@ -91,7 +92,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         &disp,
         &params,
     )?;
-    std::fs::create_dir_all(&args.out)?;
+    let staging = Staging::new(&args.out, LAYOUT)?;
     for i in 0..2 {
         let mesh = &p.meshes[i].1;
         let moved = displaced(
@@ -102,7 +103,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         let out = TriMesh::new(moved, mesh.triangles().to_vec())?;
         write_path(
             &out,
-            args.out.join(format!("edited_{i}.off")),
+            staging.path().join(format!("edited_{i}.off")),
             None,
             &WriteOptions::default(),
         )?;
@@ -117,7 +118,8 @@ pub fn run(args: EditArgs) -> Result<()> {
     });
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');
-    cqhb_mesh::io::write_atomic(&args.out.join("edit.json"), &bytes)?;
+    cqhb_mesh::io::write_atomic(&staging.path().join("edit.json"), &bytes)?;
+    staging.commit()?;
     println!(
         "{} anchors edited on {} and transferred to {}: {}",
         anchors.len(),
@@ -127,3 +129,9 @@ pub fn run(args: EditArgs) -> Result<()> {
     );
     Ok(())
 }
+
+/// `edited_0.off`, `edited_1.off`, then `edit.json`.
+const LAYOUT: Layout = Layout {
+    manifests: &["edit.json"],
+    files: &["edited_#.off"],
+};

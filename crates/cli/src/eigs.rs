@@ -7,6 +7,7 @@ use cqhb_lanczos::{MassMatrix, Params, Pencil, Progress, Shift, solve_with_progr
 use cqhb_laplacian::{Mass, assemble};
 
 use crate::args::EigsArgs;
+use crate::staging::{Layout, Staging};
 
 pub fn run(args: EigsArgs) -> Result<()> {
     let mesh = cqhb_mesh::read_path(&args.mesh, args.format)?;
@@ -46,6 +47,13 @@ pub fn run(args: EigsArgs) -> Result<()> {
         eprintln!();
     }
     let eigen = result.with_context(|| format!("{name}: eigensolve"))?;
-    cqhb_io::eigs_dir::write(&args.out, &eigen)?;
-    Ok(())
+    let staging = Staging::new(&args.out, LAYOUT)?;
+    cqhb_io::eigs_dir::write_files(staging.path(), &eigen)?;
+    staging.commit()
 }
+
+/// `evals.npy`, `evecs.npy`, then `eigs.json`.
+const LAYOUT: Layout = Layout {
+    manifests: &[cqhb_io::eigs_dir::EIGS_JSON],
+    files: &[cqhb_io::eigs_dir::EVALS_FILE, cqhb_io::eigs_dir::EVECS_FILE],
+};

@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use cqhb_laplacian::{DegeneratePolicy, Params, assemble};
 
 use crate::args::LaplacianArgs;
+use crate::staging::{Layout, Staging};
 
 pub fn run(args: LaplacianArgs) -> Result<()> {
     let mesh = cqhb_mesh::read_path(&args.mesh, args.format)?;
@@ -19,6 +20,16 @@ pub fn run(args: LaplacianArgs) -> Result<()> {
     };
     let (lap, info) = assemble(&mesh, &params)
         .with_context(|| format!("{}: cannot assemble the Laplacian", args.mesh.display()))?;
-    cqhb_io::laplacian_dir::write(&args.out, &lap, &info)?;
-    Ok(())
+    let staging = Staging::new(&args.out, LAYOUT)?;
+    cqhb_io::laplacian_dir::write_files(staging.path(), &lap, &info)?;
+    staging.commit()
 }
+
+/// `W.mtx`, `D.mtx`, then `laplacian.json`.
+const LAYOUT: Layout = Layout {
+    manifests: &[cqhb_io::laplacian_dir::REPORT_FILE],
+    files: &[
+        cqhb_io::laplacian_dir::STIFFNESS_FILE,
+        cqhb_io::laplacian_dir::MASS_FILE,
+    ],
+};

@@ -24,6 +24,7 @@ mod outputs;
 mod pose;
 mod render;
 mod similarity;
+mod staging;
 
 use std::process::ExitCode;
 

@@ -19,6 +19,7 @@ use serde_json::json;
 use crate::args::{MatchArgs, MethodArg, RefineArg};
 use crate::cmd_couple::{compute_bases, index_base, read_named, read_pairs_spec, validate_options};
 use crate::input_error;
+use crate::staging::{Layout, Staging};
 
 /// `--refine zoomout`'s final map size when `--zoomout-k` is not given.
 const ZOOMOUT_K: usize = 60;
@@ -135,15 +136,15 @@ pub fn run(args: MatchArgs) -> Result<()> {
         Some(t) => Some(crate::eval::evaluate(&m1.1, &m.p2p_21, t)?),
         None => None,
     };
-    std::fs::create_dir_all(&args.out)?;
+    let staging = Staging::new(&args.out, LAYOUT)?;
     let p2p: Vec<u32> = m.p2p_21.iter().map(|&v| v as u32).collect();
-    cqhb_mesh::corr::write_index_list(args.out.join("p2p_21.txt"), &p2p, IndexBase::Zero)?;
+    cqhb_mesh::corr::write_index_list(staging.path().join("p2p_21.txt"), &p2p, IndexBase::Zero)?;
     cqhb_mesh::io::write_atomic(
-        &args.out.join("p2p_21.npy"),
+        &staging.path().join("p2p_21.npy"),
         &cqhb_io::npy::encode_indices(&m.p2p_21),
     )?;
     cqhb_mesh::io::write_atomic(
-        &args.out.join("fmap_12.npy"),
+        &staging.path().join("fmap_12.npy"),
         &cqhb_io::npy::encode_matrix(m.fmap_12.as_ref()),
     )?;
     let report = json!({
@@ -182,7 +183,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
     });
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');
-    cqhb_mesh::io::write_atomic(&args.out.join("match.json"), &bytes)?;
+    cqhb_mesh::io::write_atomic(&staging.path().join("match.json"), &bytes)?;
+    staging.commit()?;
     match &evaluation {
         Some(e) => println!(
             "matched {} vertices; mean geodesic error {:.4} (× √area) over {} truth points; {:.2} s",
@@ -200,3 +202,9 @@ pub fn run(args: MatchArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// `p2p_21.txt`, `p2p_21.npy`, `fmap_12.npy`, then `match.json`.
+const LAYOUT: Layout = Layout {
+    manifests: &["match.json"],
+    files: &["p2p_21.txt", "p2p_21.npy", "fmap_12.npy"],
+};

@@ -6,6 +6,9 @@
 //! existing folder that it can be created in. A file output (a mesh, a PNG,
 //! a JSON report) must not be a folder, its folder must exist, and a mesh
 //! file needs an extension naming a format.
+//!
+//! The folders themselves are written all-or-nothing by
+//! [`Staging`](crate::staging::Staging).
 
 use std::path::Path;
 

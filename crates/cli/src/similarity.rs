@@ -15,6 +15,7 @@ use serde_json::json;
 use crate::args::SimilarityArgs;
 use crate::cmd_couple::{compute_bases, index_base, validate_options};
 use crate::input_error;
+use crate::staging::{Layout, Staging};
 
 /// The class of a shape: its file stem without trailing digits (`cat3` → `cat`).
 fn class_of(path: &std::path::Path) -> String {
@@ -80,9 +81,9 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     let n = d.nrows();
     let classes: Vec<String> = args.meshes.iter().map(|m| class_of(m)).collect();
     let accuracy = nearest_neighbor_accuracy(&d, &classes);
-    std::fs::create_dir_all(&args.out)?;
+    let staging = Staging::new(&args.out, LAYOUT)?;
     cqhb_mesh::io::write_atomic(
-        &args.out.join("dissimilarity.npy"),
+        &staging.path().join("dissimilarity.npy"),
         &cqhb_io::npy::encode_matrix(d.as_ref()),
     )?;
     let mut csv = String::new();
@@ -91,7 +92,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
         csv.push_str(&row.join(","));
         csv.push('\n');
     }
-    cqhb_mesh::io::write_atomic(&args.out.join("dissimilarity.csv"), csv.as_bytes())?;
+    cqhb_mesh::io::write_atomic(&staging.path().join("dissimilarity.csv"), csv.as_bytes())?;
     let report = json!({
         "meshes": meshes.iter().map(|(n, _)| n).collect::<Vec<_>>(),
         "classes": classes,
@@ -105,7 +106,8 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     });
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');
-    cqhb_mesh::io::write_atomic(&args.out.join("similarity.json"), &bytes)?;
+    cqhb_mesh::io::write_atomic(&staging.path().join("similarity.json"), &bytes)?;
+    staging.commit()?;
     println!(
         "{n} shapes, {} pairs, {} correspondences each: nearest-neighbour class accuracy {:.3}; {}",
         n * (n - 1) / 2,
@@ -115,3 +117,9 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     );
     Ok(())
 }
+
+/// `dissimilarity.npy`, `dissimilarity.csv`, then `similarity.json`.
+const LAYOUT: Layout = Layout {
+    manifests: &["similarity.json"],
+    files: &["dissimilarity.npy", "dissimilarity.csv"],
+};

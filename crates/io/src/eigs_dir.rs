@@ -102,6 +102,15 @@ pub fn write(dir: &Path, eig: &Eigen) -> Result<(), Error> {
         path: dir.to_path_buf(),
         source,
     })?;
+    write_files(dir, eig)
+}
+
+/// [`write()`] into the existing folder `dir`, which is never created (the
+/// CLI's staging folder: one removed on an interrupt must stay removed).
+///
+/// # Errors
+/// [`Error::Write`] naming the file that cannot be written.
+pub fn write_files(dir: &Path, eig: &Eigen) -> Result<(), Error> {
     write_atomic(&dir.join(EVALS_FILE), &npy::encode_vector(&eig.values))?;
     write_atomic(
         &dir.join(EVECS_FILE),

@@ -33,6 +33,16 @@ pub fn write(dir: &Path, lap: &Laplacian, info: &Info) -> Result<(), Error> {
         path: dir.to_path_buf(),
         source,
     })?;
+    write_files(dir, lap, info)
+}
+
+/// [`write()`] into the existing folder `dir`, which is never created (the
+/// CLI's staging folder: one removed on an interrupt must stay removed).
+///
+/// # Errors
+/// [`Error::Write`] naming the file that cannot be written;
+/// [`Error::NotSymmetric`] if `lap` was altered into a non-symmetric matrix.
+pub fn write_files(dir: &Path, lap: &Laplacian, info: &Info) -> Result<(), Error> {
     let w = write_mtx(lap.stiffness.as_ref(), MtxSymmetry::Symmetric)?;
     let d = write_mtx(lap.mass.to_sparse().as_ref(), MtxSymmetry::Symmetric)?;
     write_atomic(&dir.join(STIFFNESS_FILE), w.as_bytes())?;
