@@ -178,9 +178,11 @@ impl Staging {
     /// [module docs](self)).
     ///
     /// # Errors
-    /// When a file cannot be removed or renamed, naming it; the staging
-    /// folder is then removed, and a reused output folder may be left
-    /// without the command's report.
+    /// When a staged file would replace a folder of the same name in a
+    /// reused output folder (found before any change), or a file cannot be
+    /// removed or renamed, naming it; the staging folder is then removed,
+    /// and in the second case a reused output folder may be left without
+    /// the command's report.
     pub fn commit(mut self) -> Result<()> {
         let mut live = live();
         let result = if self.inside {
@@ -197,6 +199,8 @@ impl Staging {
             self.committed = true;
             live.retain(|l| l.path != self.path);
         }
+        // Before the drop of `self`, which takes the lock on a failure.
+        drop(live);
         result
     }
 
@@ -225,11 +229,15 @@ impl Staging {
             let name = entry.file_name();
             let owned = name.to_str().is_some_and(|n| self.layout.owns(n));
             let manifest = is_manifest(&name);
-            if owned
-                && !manifest
-                && !staged.contains(&name)
-                && entry.file_type().is_ok_and(|t| t.is_file())
-            {
+            let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+            if staged.contains(&name) && entry.file_type().is_ok_and(|t| t.is_dir()) {
+                // Found before anything changes: the previous result stays.
+                return Err(crate::input_error!(
+                    "{}: is a folder, cannot replace it by a file",
+                    entry.path().display()
+                ));
+            }
+            if owned && !manifest && !staged.contains(&name) && is_file {
                 stale.push(entry.path());
             }
         }
@@ -540,6 +548,26 @@ mod tests {
             "old"
         );
         assert!(live().iter().all(|l| !l.path.starts_with(&root)));
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+
+    #[test]
+    fn a_failed_commit_names_the_file_and_changes_nothing() {
+        let root = scratch("failed-commit");
+        let dir = root.join("out");
+        std::fs::create_dir_all(dir.join("data.npy/inside")).unwrap();
+        std::fs::write(dir.join("part_3.npy"), "old").unwrap();
+        std::fs::write(dir.join("report.json"), "old").unwrap();
+        let e = stage(&dir, &[("data.npy", "new"), ("report.json", "new")])
+            .commit()
+            .unwrap_err();
+        assert!(format!("{e:#}").contains("data.npy"), "{e:#}");
+        // The earlier files stay as they were; no staging folder.
+        assert_eq!(names(&dir), ["data.npy", "part_3.npy", "report.json"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.join("report.json")).unwrap(),
+            "old"
+        );
         std::fs::remove_dir_all(&root).unwrap();
     }
 
