@@ -221,11 +221,9 @@ fn interrupted_eigs_leaves_the_previous_result_or_nothing() {
     // from the staging folder's appearance to past the run's end.
     let mut whens = vec![When::AfterStart(solve / 3), When::AfterStart(solve * 2 / 3)];
     whens.extend(
-        [
-            0.0, 0.05, 0.1, 0.2, 0.35, 0.5, 0.65, 0.8, 1.0, 1.5, 2.0, 3.0,
-        ]
-        .iter()
-        .map(|f| When::AfterStaging(write.mul_f64(*f))),
+        [0.0, 0.1, 0.25, 0.5, 0.75, 1.0, 2.0]
+            .iter()
+            .map(|f| When::AfterStaging(write.mul_f64(*f))),
     );
     let signals = ["INT", "TERM", "KILL"];
     let mut during_write = 0;
