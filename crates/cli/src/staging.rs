@@ -20,6 +20,8 @@
 //!   not write (a `coupled_2.npy` of an earlier run on three meshes),
 //!   renames each staged data file into `DIR`, then the reports last. A
 //!   report in `DIR` therefore always describes the data files beside it.
+//!   A staged file that would replace a folder of the same name fails the
+//!   commit before anything changes.
 //!
 //! # Interrupts
 //! Nothing is staged before the computation ends: each command creates its
@@ -32,7 +34,7 @@
 //! folder. (A consequence: a SIGINT that the parent shell set to be ignored,
 //! as `sh` does for `cmd &`, is no longer ignored once a command stages.)
 //!
-//! A process killed outright (SIGKILL, a crash, a power cut) leaves its
+//! A process killed outright (SIGKILL, a crash) leaves its
 //! staging folder, hidden and named for what it is, never under a name any
 //! reader looks for; a fresh `DIR` stays absent. The next run on the same
 //! `DIR` removes such folders whose process is gone: on Linux, whose PID has
@@ -41,7 +43,9 @@
 //! conflict; the other then fails to commit, naming the path, rather than
 //! mixing results). Only a kill during the renames of a reused-folder commit
 //! (microseconds) leaves `DIR` without the command's report: readers should
-//! take a folder without its report as holding no result.
+//! take a folder without its report as holding no result. Durability
+//! across a power cut is not addressed: the files are synced, the renames
+//! and folders are not.
 
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
