@@ -17,8 +17,9 @@ pub fn run(args: EigsArgs) -> Result<()> {
         ..cqhb_laplacian::Params::default()
     };
     let name = args.mesh.display().to_string();
-    let (lap, _) = assemble(&mesh, &lap_params)
+    let (lap, lap_info) = assemble(&mesh, &lap_params)
         .with_context(|| format!("{name}: cannot assemble the Laplacian"))?;
+    let geometry = crate::geometry::report_and_warn(&name, &mesh, &lap_info);
     let mass = match &lap.mass {
         Mass::Diagonal(d) => MassMatrix::Diagonal(d),
         Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
@@ -48,7 +49,7 @@ pub fn run(args: EigsArgs) -> Result<()> {
     }
     let eigen = result.with_context(|| format!("{name}: eigensolve"))?;
     let staging = Staging::new(&args.out, LAYOUT)?;
-    cqhb_io::eigs_dir::write_files(staging.path(), &eigen)?;
+    cqhb_io::eigs_dir::write_files(staging.path(), &eigen, Some(&geometry))?;
     staging.commit()
 }
 

@@ -17,7 +17,10 @@ use cqhb_mesh::corr::IndexBase;
 use serde_json::json;
 
 use crate::args::{MatchArgs, MethodArg, RefineArg};
-use crate::cmd_couple::{compute_bases, index_base, read_named, read_pairs_spec, validate_options};
+use crate::cmd_couple::{
+    compute_bases, index_base, read_correspondences_spec, read_named, read_pairs_spec,
+    validate_options,
+};
 use crate::input_error;
 use crate::staging::{Layout, Staging};
 
@@ -68,7 +71,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             }
         }
     }
-    let mut pairs = read_pairs_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
+    let mut pairs =
+        read_correspondences_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
     if let Some(l) = args.sample {
         pairs = subsample(&pairs, &m1.1, l);
     }
@@ -85,6 +89,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
     };
     let t_eigs = Instant::now();
     let bases = compute_bases(&refs, &opts.params.basis, opts.quiet)?;
+    let geometry = [(&m1, &bases[0]), (&m2, &bases[1])]
+        .map(|(m, b)| crate::geometry::report_and_warn(&m.0, &m.1, &b.laplacian_info));
     let eigensolve = t_eigs.elapsed().as_secs_f64();
     let params = MatchParams {
         method: match args.method {
@@ -159,8 +165,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             "truth_one_based": args.truth_one_based,
         },
         "meshes": [
-            { "path": m1.0, "vertices": m1.1.n_vertices() },
-            { "path": m2.0, "vertices": m2.1.n_vertices() },
+            { "path": m1.0, "vertices": m1.1.n_vertices(), "geometry": geometry[0] },
+            { "path": m2.0, "vertices": m2.1.n_vertices(), "geometry": geometry[1] },
         ],
         "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
@@ -185,11 +191,20 @@ pub fn run(args: MatchArgs) -> Result<()> {
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&staging.path().join("match.json"), &bytes)?;
     staging.commit()?;
+    if let Some(n) = evaluation
+        .as_ref()
+        .and_then(|e| e["unreachable_points"].as_u64())
+        .filter(|&n| n > 0)
+    {
+        eprintln!(
+            "warning: {n} truth points are matched onto another connected component than their true image (infinite geodesic error; see evaluation in match.json)"
+        );
+    }
     match &evaluation {
         Some(e) => println!(
             "matched {} vertices; mean geodesic error {:.4} (× √area) over {} truth points; {:.2} s",
             m.p2p_21.len(),
-            e["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
+            e["mean_geodesic_error"].as_f64().unwrap_or(f64::INFINITY),
             e["points"],
             t0.elapsed().as_secs_f64()
         ),

@@ -346,3 +346,307 @@ fn eigs_of_the_unit_sphere() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Issue #15, item 3: `eval` on a mesh of two components (two octahedra
+/// apart) with every vertex mapped onto the other component reported a
+/// finite mean error (0.31). There is no path between components: every
+/// point is unreachable, the mean is infinite (null in the JSON), a
+/// warning says so, and the curve counts no point below any threshold. A
+/// map that stays on the right component is scored as before.
+#[test]
+fn eval_across_two_components_is_infinite_not_finite() {
+    let d = tmp_dir("eval-two-components");
+    let mut off = String::from("OFF\n12 16 0\n");
+    for shift in [0.0, 10.0] {
+        for p in [
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+        ] {
+            off += &format!("{} {} {}\n", p[0] + shift, p[1], p[2]);
+        }
+    }
+    for base in [0, 6] {
+        for [a, b, c] in [
+            [0, 2, 4],
+            [2, 1, 4],
+            [1, 3, 4],
+            [3, 0, 4],
+            [2, 0, 5],
+            [1, 2, 5],
+            [3, 1, 5],
+            [0, 3, 5],
+        ] {
+            off += &format!("3 {} {} {}\n", a + base, b + base, c + base);
+        }
+    }
+    let mesh = d.join("two.off");
+    std::fs::write(&mesh, off).unwrap();
+    let across = d.join("across.txt");
+    std::fs::write(
+        &across,
+        (0..12)
+            .map(|i| format!("{}\n", (i + 6) % 12))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let report = d.join("eval.json");
+    let r = cqhb(&[
+        "eval",
+        s(&mesh),
+        s(&mesh),
+        "--p2p",
+        s(&across),
+        "--truth",
+        "identity",
+        "--json",
+        s(&report),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("12 of 12 points are matched onto another connected component"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stdout.contains("mean geodesic error inf"), "{}", r.stdout);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(j["mean_geodesic_error"].is_null(), "{j}");
+    assert_eq!(j["unreachable_points"], 12);
+    assert!(
+        j["curve"]["fraction"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|f| f.as_f64() == Some(0.0))
+    );
+    // each vertex onto its antipode on its own octahedron: finite, all reachable
+    let within = d.join("within.txt");
+    let antipode = [1, 0, 3, 2, 5, 4];
+    std::fs::write(
+        &within,
+        (0..12)
+            .map(|i| format!("{}\n", antipode[i % 6] + 6 * (i / 6)))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let r = cqhb(&[
+        "eval",
+        s(&mesh),
+        s(&mesh),
+        "--p2p",
+        s(&within),
+        "--truth",
+        "identity",
+        "--json",
+        s(&report),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(j["unreachable_points"], 0);
+    let m = j["mean_geodesic_error"].as_f64().unwrap();
+    assert!(m.is_finite() && m > 0.0, "{j}");
+    assert_eq!(j["mean_geodesic_error_reachable"].as_f64(), Some(m));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Issue #15, item 4: a mesh whose faces all have zero area got a
+/// spectrum (eigenvalues up to 2.5e8), exit 0, no warning. Now it is
+/// refused (exit 2, nothing usable); and a mesh with some degenerate faces
+/// gets one warning line and the counts in `eigs.json`, `match.json`'s
+/// meshes likewise.
+#[test]
+fn degenerate_geometry_is_refused_or_reported() {
+    let d = tmp_dir("degenerate-geometry");
+    let flat = d.join("flat.off");
+    std::fs::write(
+        &flat,
+        "OFF\n5 3 0\n0 0 0\n1 0 0\n2 0 0\n3 0 0\n4 0 0\n3 0 1 2\n3 1 2 3\n3 2 3 4\n",
+    )
+    .unwrap();
+    let out = d.join("flat-eigs");
+    let r = cqhb(&["eigs", s(&flat), "--k", "2", "--out", s(&out)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("none of the 3 faces is usable"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.join("eigs.json").exists());
+
+    // an icosphere plus one collapsed face on three collinear new vertices
+    let ico = d.join("ico.off");
+    let r = cqhb(&["generate", "icosphere", "--level", "2", s(&ico)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&ico).unwrap();
+    let mut lines: Vec<String> = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(String::from)
+        .collect();
+    let counts: Vec<usize> = lines[1]
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let (nv, nf) = (counts[0], counts[1]);
+    lines[1] = format!("{} {} 0", nv + 3, nf + 1);
+    let mut body = lines[..2 + nv].to_vec();
+    body.extend(["5 5 5".into(), "6 5 5".into(), "7 5 5".into()]);
+    body.extend(lines[2 + nv..].iter().cloned());
+    body.push(format!("3 {} {} {}", nv, nv + 1, nv + 2));
+    let bad = d.join("ico-plus-sliver.off");
+    std::fs::write(&bad, body.join("\n") + "\n").unwrap();
+    let out = d.join("bad-eigs");
+    let r = cqhb(&["eigs", s(&bad), "--k", "6", "--out", s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let warnings: Vec<&str> = r
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("warning:"))
+        .collect();
+    assert_eq!(warnings.len(), 1, "{}", r.stderr);
+    assert!(
+        warnings[0].contains("1 of 321 faces degenerate")
+            && warnings[0].contains("2 connected components"),
+        "{}",
+        warnings[0]
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eigs.json")).unwrap()).unwrap();
+    assert_eq!(j["mesh"]["degenerate_faces"]["count"], 1);
+    assert_eq!(j["mesh"]["degenerate_faces"]["collapsed"], 1);
+    assert_eq!(j["mesh"]["components"], 2);
+    assert_eq!(j["mesh"]["unreferenced_vertices"], 0);
+    // a clean mesh: no warning, the counts all zero
+    let out = d.join("ico-eigs");
+    let r = cqhb(&["eigs", s(&ico), "--k", "6", "--out", s(&out)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(!r.stderr.contains("warning:"), "{}", r.stderr);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("eigs.json")).unwrap()).unwrap();
+    assert_eq!(j["mesh"]["degenerate_faces"]["count"], 0);
+    assert_eq!(j["mesh"]["components"], 1);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Issue #15, item 10: duplicate correspondence pairs were counted twice
+/// (22 copies of one pair reported as "22 points"). A repeated pair now
+/// counts once, with a warning saying how many were dropped.
+#[test]
+fn repeated_correspondences_count_once() {
+    let d = tmp_dir("repeated-corr");
+    let demo = d.join("demo");
+    assert_eq!(
+        cqhb(&["demo", "--level", "2", "--out", s(&demo), "--quiet"]).code,
+        0
+    );
+    let corr = std::fs::read_to_string(demo.join("corr.txt")).unwrap();
+    let rows: Vec<&str> = corr
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .collect();
+    let mut repeated: Vec<&str> = vec![rows[0]; 22];
+    repeated.extend(&rows[1..]);
+    let file = d.join("repeated.txt");
+    std::fs::write(&file, repeated.join("\n") + "\n").unwrap();
+    let out = d.join("match");
+    let r = cqhb(&[
+        "match",
+        s(&demo.join("shape_0.off")),
+        s(&demo.join("shape_1.off")),
+        "--corr",
+        s(&file),
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(&format!(
+            "21 repeated pairs dropped, {} distinct pairs kept",
+            rows.len()
+        )),
+        "{}",
+        r.stderr
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("match.json")).unwrap()).unwrap();
+    assert_eq!(j["parameters"]["points"], rows.len());
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Issue #15: inputs where reading could block or never end — a FIFO, a
+/// device such as /dev/zero — are refused at once (exit 2, naming the
+/// path), as meshes and as correspondence files; a regular file behind a
+/// symlink is still read.
+#[cfg(unix)]
+#[test]
+fn fifos_and_devices_are_refused_as_inputs() {
+    let d = tmp_dir("special-inputs");
+    let fifo = d.join("mesh.off");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let ico = d.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "3", s(&ico)]).code,
+        0
+    );
+    let link = d.join("link.off");
+    std::os::unix::fs::symlink(&ico, &link).unwrap();
+    let run = |args: &[&str]| {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_cqhb"))
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let start = std::time::Instant::now();
+        loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                let mut err = String::new();
+                std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+                return (status.code().unwrap_or(-1), err);
+            }
+            if start.elapsed() > Duration::from_secs(20) {
+                let _ = child.kill();
+                panic!("cqhb {args:?} hangs");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    };
+    let (code, err) = run(&["info", s(&fifo)]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("mesh.off") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let (code, err) = run(&["info", "--format", "off", "/dev/zero"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("/dev/zero") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let (code, err) = run(&[
+        "match",
+        s(&ico),
+        s(&ico),
+        "--corr",
+        s(&fifo),
+        "--out",
+        s(&d.join("m")),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+    let (code, err) = run(&["info", s(&link)]);
+    assert_eq!(code, 0, "{err}");
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -102,22 +102,40 @@ pub fn write(dir: &Path, eig: &Eigen) -> Result<(), Error> {
         path: dir.to_path_buf(),
         source,
     })?;
-    write_files(dir, eig)
+    write_files(dir, eig, None)
 }
 
-/// [`write()`] into the existing folder `dir`, which is never created (the
-/// CLI's staging folder: one removed on an interrupt must stay removed).
+/// [`write()`], with `mesh` (what the caller found about the input mesh: its
+/// degenerate faces, components, …) recorded as `eigs.json`'s `mesh` key.
+///
+/// # Errors
+/// As [`write()`].
+pub fn write_with_mesh(dir: &Path, eig: &Eigen, mesh: &Value) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    write_files(dir, eig, Some(mesh))
+}
+
+/// [`write_with_mesh`] (or [`write()`] when `mesh` is `None`) into the
+/// existing folder `dir`, which is never created (the CLI's staging folder:
+/// one removed on an interrupt must stay removed).
 ///
 /// # Errors
 /// [`Error::Write`] naming the file that cannot be written.
-pub fn write_files(dir: &Path, eig: &Eigen) -> Result<(), Error> {
+pub fn write_files(dir: &Path, eig: &Eigen, mesh: Option<&Value>) -> Result<(), Error> {
+    let mut report = report_json(eig);
+    if let (Some(mesh), Value::Object(m)) = (mesh, &mut report) {
+        m.insert("mesh".into(), mesh.clone());
+    }
     write_atomic(&dir.join(EVALS_FILE), &npy::encode_vector(&eig.values))?;
     write_atomic(
         &dir.join(EVECS_FILE),
         &npy::encode_matrix(eig.vectors.as_ref()),
     )?;
     let path = dir.join(EIGS_JSON);
-    let mut json = serde_json::to_vec_pretty(&report_json(eig)).map_err(|source| Error::Json {
+    let mut json = serde_json::to_vec_pretty(&report).map_err(|source| Error::Json {
         path: path.clone(),
         source,
     })?;
