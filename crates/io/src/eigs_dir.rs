@@ -98,27 +98,37 @@ fn info_json(info: &Info) -> Value {
 /// [`Error::Io`] when `dir` cannot be created; [`Error::Write`] naming the
 /// file that cannot be written.
 pub fn write(dir: &Path, eig: &Eigen) -> Result<(), Error> {
-    write_report(dir, eig, report_json(eig))
-}
-
-/// [`write`], with `mesh` (what the caller found about the input mesh: its
-/// degenerate faces, components, …) recorded as `eigs.json`'s `mesh` key.
-///
-/// # Errors
-/// As [`write`].
-pub fn write_with_mesh(dir: &Path, eig: &Eigen, mesh: &Value) -> Result<(), Error> {
-    let mut report = report_json(eig);
-    if let Value::Object(m) = &mut report {
-        m.insert("mesh".into(), mesh.clone());
-    }
-    write_report(dir, eig, report)
-}
-
-fn write_report(dir: &Path, eig: &Eigen, report: Value) -> Result<(), Error> {
     std::fs::create_dir_all(dir).map_err(|source| Error::Io {
         path: dir.to_path_buf(),
         source,
     })?;
+    write_files(dir, eig, None)
+}
+
+/// [`write()`], with `mesh` (what the caller found about the input mesh: its
+/// degenerate faces, components, …) recorded as `eigs.json`'s `mesh` key.
+///
+/// # Errors
+/// As [`write()`].
+pub fn write_with_mesh(dir: &Path, eig: &Eigen, mesh: &Value) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    write_files(dir, eig, Some(mesh))
+}
+
+/// [`write_with_mesh`] (or [`write()`] when `mesh` is `None`) into the
+/// existing folder `dir`, which is never created (the CLI's staging folder:
+/// one removed on an interrupt must stay removed).
+///
+/// # Errors
+/// [`Error::Write`] naming the file that cannot be written.
+pub fn write_files(dir: &Path, eig: &Eigen, mesh: Option<&Value>) -> Result<(), Error> {
+    let mut report = report_json(eig);
+    if let (Some(mesh), Value::Object(m)) = (mesh, &mut report) {
+        m.insert("mesh".into(), mesh.clone());
+    }
     write_atomic(&dir.join(EVALS_FILE), &npy::encode_vector(&eig.values))?;
     write_atomic(
         &dir.join(EVECS_FILE),
