@@ -110,9 +110,12 @@ pub fn decode(bytes: &[u8]) -> Option<(Vec<usize>, Vec<f64>)> {
         .filter(|t| !t.is_empty())
         .map(|t| t.parse().ok())
         .collect::<Option<_>>()?;
-    let count: usize = shape.iter().product();
+    // Checked: a shape such as `(4294967296, 4294967296, 2)` overflows
+    // `usize` (a panic with overflow checks, and without them a wrapped
+    // count of 0 that an empty body would match).
+    let count = shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d))?;
     let body = bytes.get(10 + hlen..)?;
-    if body.len() != 8 * count {
+    if Some(body.len()) != count.checked_mul(8) {
         return None;
     }
     let data = body
@@ -139,6 +142,25 @@ mod tests {
         let (shape, data) = decode(&v).unwrap();
         assert_eq!((shape, data), (vec![1], vec![0.5]));
         assert!(std::str::from_utf8(&v[10..]).unwrap_or("").is_empty() || v.len() == 64 + 8);
+    }
+
+    /// A header-only `.npy` with this `shape` (no data).
+    fn forged(shape: &str) -> Vec<u8> {
+        let header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
+        let text = format!("{header:<117}\n");
+        let mut out = b"\x93NUMPY\x01\x00".to_vec();
+        out.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        out.extend_from_slice(text.as_bytes());
+        out
+    }
+
+    #[test]
+    fn a_shape_overflowing_usize_is_refused() {
+        // fuzz/corpus/npy/huge-shape.npy: 2^65 elements (the product overflowed)
+        assert_eq!(decode(&forged("(4294967296, 4294967296, 2)")), None);
+        // count-times-8-wraps.npy: 2^61 elements, 8 * count wrapped to 0
+        assert_eq!(decode(&forged("(2305843009213693952,)")), None);
+        assert_eq!(decode(&forged("(0, 4)")), Some((vec![0, 4], vec![])));
     }
 
     #[test]

@@ -25,6 +25,9 @@
 
 use std::path::PathBuf;
 
+#[cfg(feature = "fuzz")]
+pub mod fuzz;
+
 /// Environment variable naming the data folder.
 pub const DATA_ENV: &str = "CQHB_DATA";
 
