@@ -65,15 +65,7 @@ pub fn distance_orientation(
         .sum();
     // flat or open surfaces enclose (nearly) no volume: their winding is
     // kept as given rather than decided by round-off
-    let area: f64 = mesh
-        .triangles()
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| p[i as usize]);
-            0.5 * dot(cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(c, a))).sqrt()
-        })
-        .sum();
-    let sign = if volume < -1e-9 * area.powf(1.5) {
+    let sign = if volume < -1e-9 * mesh.total_area().powf(1.5) {
         -1.0
     } else {
         1.0
