@@ -282,18 +282,22 @@ fn solve_one_shift(
         let sel_min = sel.iter().map(|&i| lambda[i]).fold(f64::INFINITY, f64::min);
         let tol = GAP_REL * (scale + sigma.abs());
         let margin = 0.05 * (d_max + tol);
+        // Sylvester's count of eigenvalues below `x`, one factorization.
+        let count_below = |x: f64, info: &mut Info| -> Result<usize, EigenError> {
+            let t = Instant::now();
+            let nu = fact.inertia_at(pencil, x)?.negative;
+            info.factorizations += 1;
+            info.factor_seconds += t.elapsed().as_secs_f64();
+            Ok(nu)
+        };
         let hi = gap_above(sel_max.max(sigma + d_max), &known, tol, margin);
-        let t = Instant::now();
-        let nu_hi = fact.inertia_at(pencil, hi)?.negative;
-        info.factorizations += 1;
+        let nu_hi = count_below(hi, &mut info)?;
         let (lo, nu_lo) = if nu_sigma == 0 && sel_min > sigma {
             (sigma, 0)
         } else {
             let lo = gap_below(sel_min.min(sigma - d_max), &known, tol, margin);
-            info.factorizations += 1;
-            (lo, fact.inertia_at(pencil, lo)?.negative)
+            (lo, count_below(lo, &mut info)?)
         };
-        info.factor_seconds += t.elapsed().as_secs_f64();
         let expected = nu_hi.saturating_sub(nu_lo);
         let found = lambda.iter().filter(|&&l| l >= lo && l < hi).count();
         let check = InertiaCheck {
@@ -318,10 +322,7 @@ fn solve_one_shift(
                 .fold(sel_max, f64::min);
             let below = gap_below(cluster_min, &known, tol, margin);
             if below > lo {
-                let t = Instant::now();
-                let nu_below = fact.inertia_at(pencil, below)?.negative;
-                info.factorizations += 1;
-                info.factor_seconds += t.elapsed().as_secs_f64();
+                let nu_below = count_below(below, &mut info)?;
                 let found_below = lambda.iter().filter(|&&l| l >= lo && l < below).count();
                 let selected_below = sel.iter().filter(|&&i| lambda[i] < below).count();
                 let check = InertiaCheck {
