@@ -38,6 +38,16 @@ pub fn evaluate(mesh_1: &TriMesh, p2p_21: &[usize], truth: &[[u32; 2]]) -> Resul
     }))
 }
 
+/// The warning line for an [`evaluate`] report with unreachable points on
+/// `mesh_1` (named), or `None`.
+pub fn unreachable_warning(report: &Value, mesh_1: &str) -> Option<String> {
+    let n = report["unreachable_points"].as_u64().filter(|&n| n > 0)?;
+    Some(format!(
+        "warning: {n} of {} points are matched onto another connected component of {mesh_1} than their true image (infinite geodesic error)",
+        report["points"]
+    ))
+}
+
 pub fn run(args: EvalArgs) -> Result<()> {
     let m1 = read_named(&args.mesh_1, args.format)?;
     let m2 = read_named(&args.mesh_2, args.format)?;
@@ -53,12 +63,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let truth = read_pairs_spec(&args.truth, index_base(args.truth_one_based), [&m1, &m2])?;
     let report = evaluate(&m1.1, &p2p, &truth)?;
     let unreachable = report["unreachable_points"].as_u64().unwrap_or(0);
-    if unreachable > 0 {
-        eprintln!(
-            "warning: {unreachable} of {} points are matched onto another connected component of {} than their true image (infinite geodesic error)",
-            truth.len(),
-            m1.0
-        );
+    if let Some(w) = unreachable_warning(&report, &m1.0) {
+        eprintln!("{w}");
         println!(
             "mean geodesic error inf (× √area of {}) over {} points; {:.4} over the {} on the right component",
             m1.0,

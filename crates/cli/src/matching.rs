@@ -191,14 +191,11 @@ pub fn run(args: MatchArgs) -> Result<()> {
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&staging.path().join("match.json"), &bytes)?;
     staging.commit()?;
-    if let Some(n) = evaluation
+    if let Some(w) = evaluation
         .as_ref()
-        .and_then(|e| e["unreachable_points"].as_u64())
-        .filter(|&n| n > 0)
+        .and_then(|e| crate::eval::unreachable_warning(e, &m1.0))
     {
-        eprintln!(
-            "warning: {n} truth points are matched onto another connected component than their true image (infinite geodesic error; see evaluation in match.json)"
-        );
+        eprintln!("{w}");
     }
     match &evaluation {
         Some(e) => println!(
