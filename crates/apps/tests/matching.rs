@@ -7,7 +7,8 @@
 use cqhb_apps::demo::demo_pair;
 use cqhb_apps::eval::{cumulative_curve, geodesic_errors, mean, thresholds};
 use cqhb_apps::fmap::{
-    FmapParams, multiplication_operator, nearest_neighbors, solve_diagonal_fmap, solve_fmap,
+    FixedBlock, FmapParams, multiplication_operator, nearest_neighbors, nearest_neighbors_with,
+    solve_diagonal_fmap, solve_fmap,
 };
 use cqhb_apps::geodesic::{HeatGeodesics, HeatParams};
 use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_meshes, match_shapes};
@@ -191,6 +192,27 @@ proptest! {
         for (q, &g) in got.iter().enumerate() {
             let best = (0..n).map(|p| dist(q, p)).fold(f64::INFINITY, f64::min);
             prop_assert!(dist(q, g) <= best + 1e-9, "query {}", q);
+        }
+    }
+
+    /// A search with a fixed block is the search in the concatenated
+    /// columns, with the block's products stored or (over the limit)
+    /// recomputed.
+    #[test]
+    fn a_fixed_block_searches_the_concatenated_columns(seed in 0u64..1000, n in 1usize..400, m in 1usize..300, d in 1usize..6, c in 1usize..6, stored in proptest::bool::ANY) {
+        let mut rng = Rng::new(seed);
+        let (p, f_p) = (gaussian(&mut rng, n, d), gaussian(&mut rng, n, c));
+        let (q, f_q) = (gaussian(&mut rng, m, d), gaussian(&mut rng, m, c));
+        let limit = if stored { usize::MAX } else { 0 };
+        let fixed = FixedBlock::with_limit(f_p.as_ref(), f_q.as_ref(), limit);
+        let got = nearest_neighbors_with(p.as_ref(), q.as_ref(), &fixed);
+        let dist = |i: usize, j: usize| {
+            (0..d).map(|a| (q[(i, a)] - p[(j, a)]).powi(2)).sum::<f64>()
+                + (0..c).map(|a| (f_q[(i, a)] - f_p[(j, a)]).powi(2)).sum::<f64>()
+        };
+        for (i, &g) in got.iter().enumerate() {
+            let best = (0..n).map(|j| dist(i, j)).fold(f64::INFINITY, f64::min);
+            prop_assert!(dist(i, g) <= best + 1e-9, "query {}", i);
         }
     }
 }

@@ -6,8 +6,8 @@
 
 use faer::{Mat, MatRef};
 
-use super::nearest_neighbors;
 use super::refine::{least_squares, rows};
+use super::{FixedBlock, nearest_neighbors, nearest_neighbors_with};
 use crate::error::AppsError;
 use crate::sample::random_subset;
 
@@ -141,34 +141,40 @@ pub fn anchored_zoomout(
     s2.sort_unstable();
     let p2 = rows(phi_2, &s2);
     let g2 = rows(f_2, &s2);
+    // the feature block is the same in every search: its products once
+    let scaled = |f: MatRef<'_, f64>| Mat::from_fn(f.nrows(), f.ncols(), |i, j| w * f[(i, j)]);
+    let fixed = FixedBlock::new(scaled(f_1).as_ref(), scaled(g2.as_ref()).as_ref());
+    let lw = (params.landmark_share * s2.len() as f64 / forced.len().max(1) as f64).sqrt();
+    let image: Vec<Option<usize>> = s2.iter().map(|v| forced.get(v).copied()).collect();
+    // the fits' matrix at k_final, landmark rows weighted; each k fits on
+    // its leading columns
+    let a = Mat::from_fn(s2.len(), k_final, |i, j| match image[i] {
+        Some(_) => lw * p2[(i, j)],
+        None => p2[(i, j)],
+    });
+    let fit = match descriptors {
+        Some((da, db)) if params.descriptor_share > 0.0 => Some(DescriptorFit::new(
+            a.as_ref(),
+            da.subrows(0, k_final),
+            db.subrows(0, k_final),
+            params.descriptor_share,
+        )),
+        _ => None,
+    };
     let mut c = fmap_12.to_owned();
     let mut k = k0;
     while k < k_final {
-        let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
-        let e2 = embed(p2.subcols(0, k), None, g2.as_ref(), w);
-        let near = nearest_neighbors(e1.as_ref(), e2.as_ref());
+        let e1: Mat<f64> = phi_1.subcols(0, k) * c.transpose();
+        let near = nearest_neighbors_with(e1.as_ref(), p2.subcols(0, k), &fixed);
         k = (k + params.step).min(k_final);
-        let lw = (params.landmark_share * s2.len() as f64 / forced.len().max(1) as f64).sqrt();
-        let target = Mat::from_fn(s2.len(), k, |i, j| match forced.get(&s2[i]) {
-            Some(&v) => lw * phi_1[(v, j)],
+        let target = Mat::from_fn(s2.len(), k, |i, j| match image[i] {
+            Some(v) => lw * phi_1[(v, j)],
             None => phi_1[(near[i], j)],
         });
-        let a = Mat::from_fn(s2.len(), k, |i, j| {
-            if forced.contains_key(&s2[i]) {
-                lw * p2[(i, j)]
-            } else {
-                p2[(i, j)]
-            }
-        });
-        c = match descriptors {
-            Some((da, db)) if params.descriptor_share > 0.0 => with_descriptors(
-                a.as_ref(),
-                target.as_ref(),
-                da.subrows(0, k),
-                db.subrows(0, k),
-                params.descriptor_share,
-            )?,
-            _ => least_squares(a.as_ref(), target.as_ref(), "anchored zoomout samples")?,
+        let a = a.subcols(0, k);
+        c = match &fit {
+            Some(fit) => fit.solve(a, target.as_ref())?,
+            None => least_squares(a, target.as_ref(), "anchored zoomout samples")?,
         };
     }
     let e1 = embed(phi_1.subcols(0, k), Some(c.as_ref()), f_1, w);
@@ -180,35 +186,54 @@ pub fn anchored_zoomout(
     Ok((c, p2p))
 }
 
-/// $\arg\min_C \lVert PC - T\rVert^2 + \mu\lVert CA - B\rVert^2$ with
+/// $\arg\min_C \lVert PC - T\rVert^2 + \mu\lVert CA - B\rVert^2$ for the
+/// leading $k$ columns of $P$ and rows of $A$, $B$, with
 /// $\mu$ = `share` · tr$(P^\top P)$ / tr$(AA^\top)$: the Sylvester equation
 /// $P^\top P\,C + \mu\,C\,AA^\top = P^\top T + \mu BA^\top$, solved in the
-/// eigenbases of its two symmetric matrices.
-fn with_descriptors(
-    p: MatRef<'_, f64>,
-    t: MatRef<'_, f64>,
-    a: MatRef<'_, f64>,
-    b: MatRef<'_, f64>,
+/// eigenbases of its two symmetric matrices. The products $P^\top P$,
+/// $AA^\top$, $BA^\top$ at full size are formed once; each $k$ takes their
+/// leading blocks.
+struct DescriptorFit {
+    ptp: Mat<f64>,
+    aat: Mat<f64>,
+    bat: Mat<f64>,
     share: f64,
-) -> Result<Mat<f64>, AppsError> {
-    let m: Mat<f64> = p.transpose() * p;
-    let n: Mat<f64> = a * a.transpose();
-    let tr = |x: &Mat<f64>| (0..x.nrows()).map(|i| x[(i, i)]).sum::<f64>();
-    let mu = share * tr(&m) / tr(&n).max(f64::MIN_POSITIVE);
-    let rhs: Mat<f64> = p.transpose() * t + (b * a.transpose()) * faer::Scale(mu);
-    let bad = || AppsError::InvalidParameter {
-        name: "anchored zoomout",
-        reason: "eigendecomposition of the normal matrices failed".into(),
-    };
-    let em = m.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
-    let en = n.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
-    let (u, v) = (em.U(), en.U());
-    let (lm, ln) = (em.S(), en.S());
-    let r: Mat<f64> = u.transpose() * rhs.as_ref() * v;
-    let ct = Mat::from_fn(r.nrows(), r.ncols(), |i, j| {
-        r[(i, j)] / (lm[i] + mu * ln[j]).max(f64::MIN_POSITIVE)
-    });
-    Ok(u * ct.as_ref() * v.transpose())
+}
+
+impl DescriptorFit {
+    fn new(p: MatRef<'_, f64>, a: MatRef<'_, f64>, b: MatRef<'_, f64>, share: f64) -> Self {
+        Self {
+            ptp: p.transpose() * p,
+            aat: a * a.transpose(),
+            bat: b * a.transpose(),
+            share,
+        }
+    }
+
+    /// The map for `p` (the leading $k$ columns of the $P$ it was built
+    /// with) and `t` ($k$ columns).
+    fn solve(&self, p: MatRef<'_, f64>, t: MatRef<'_, f64>) -> Result<Mat<f64>, AppsError> {
+        let k = p.ncols();
+        let m = self.ptp.as_ref().submatrix(0, 0, k, k);
+        let n = self.aat.as_ref().submatrix(0, 0, k, k);
+        let tr = |x: MatRef<'_, f64>| (0..k).map(|i| x[(i, i)]).sum::<f64>();
+        let mu = self.share * tr(m) / tr(n).max(f64::MIN_POSITIVE);
+        let rhs: Mat<f64> =
+            p.transpose() * t + self.bat.as_ref().submatrix(0, 0, k, k) * faer::Scale(mu);
+        let bad = || AppsError::InvalidParameter {
+            name: "anchored zoomout",
+            reason: "eigendecomposition of the normal matrices failed".into(),
+        };
+        let em = m.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
+        let en = n.self_adjoint_eigen(faer::Side::Lower).map_err(|_| bad())?;
+        let (u, v) = (em.U(), en.U());
+        let (lm, ln) = (em.S(), en.S());
+        let r: Mat<f64> = u.transpose() * rhs.as_ref() * v;
+        let ct = Mat::from_fn(r.nrows(), r.ncols(), |i, j| {
+            r[(i, j)] / (lm[i] + mu * ln[j]).max(f64::MIN_POSITIVE)
+        });
+        Ok(u * ct.as_ref() * v.transpose())
+    }
 }
 
 #[cfg(test)]
@@ -223,7 +248,9 @@ mod tests {
         let mut g = |r: usize, c: usize| Mat::from_fn(r, c, |_, _| rng.normal());
         let (n, k, q) = (30, 4, 7);
         let (p, t, a, b) = (g(n, k), g(n, k), g(k, q), g(k, q));
-        let c = with_descriptors(p.as_ref(), t.as_ref(), a.as_ref(), b.as_ref(), 0.7).unwrap();
+        let c = DescriptorFit::new(p.as_ref(), a.as_ref(), b.as_ref(), 0.7)
+            .solve(p.as_ref(), t.as_ref())
+            .unwrap();
         let m: Mat<f64> = p.transpose() * p.as_ref();
         let nn: Mat<f64> = a.as_ref() * a.transpose();
         let tr = |x: &Mat<f64>| (0..k).map(|i| x[(i, i)]).sum::<f64>();

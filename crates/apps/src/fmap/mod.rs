@@ -21,7 +21,7 @@ mod solve;
 
 pub use anchored::{AnchoredParams, anchored_zoomout};
 pub use from_p2p::fmap_from_p2p;
-pub use p2p::{nearest_neighbors, p2p_from_fmap};
+pub use p2p::{FixedBlock, nearest_neighbors, nearest_neighbors_with, p2p_from_fmap};
 pub use refine::{IcpParams, ZoomOutParams, icp_refine, zoomout};
 pub use solve::{
     FmapParams, MAX_DENSE_UNKNOWNS, multiplication_operator, multiplication_operators,

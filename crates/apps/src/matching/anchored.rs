@@ -130,20 +130,42 @@ impl Default for AnchoredMatchParams {
     }
 }
 
-/// A shape at unit area: $\Phi\sqrt A$ ($D/A$-orthonormal), $\lambda A$, $D/A$.
+/// A shape at unit area: $\Phi\sqrt A$ ($D/A$-orthonormal), $\lambda A$, $D/A$,
+/// and $(D/A)\,\Phi\sqrt A$ (its rows weighted by the mass, for
+/// projections: the coefficients of $f$ in the first $k$ functions are
+/// $\Phi_k^\top (D/A) f$).
 struct UnitArea {
     phi: Mat<f64>,
+    mass_phi: Mat<f64>,
     evals: Vec<f64>,
     mass: Vec<f64>,
+}
+
+impl UnitArea {
+    /// Coefficients of the columns of `f` in the first `k` functions.
+    fn project(&self, k: usize, f: &Mat<f64>) -> Mat<f64> {
+        self.mass_phi.as_ref().subcols(0, k).transpose() * f.as_ref()
+    }
 }
 
 fn unit_area(b: &SpectralBasis) -> UnitArea {
     let a = b.laplacian.mass.total();
     let s = a.sqrt();
+    let mass: Vec<f64> = b.laplacian.mass.lumped().iter().map(|m| m / a).collect();
+    let mut phi = b.vectors().to_owned();
+    let mut mass_phi = phi.clone();
+    for j in 0..phi.ncols() {
+        let (col, mcol) = (phi.col_as_slice_mut(j), mass_phi.col_as_slice_mut(j));
+        for ((x, y), m) in col.iter_mut().zip(mcol.iter_mut()).zip(&mass) {
+            *x *= s;
+            *y = *x * m;
+        }
+    }
     UnitArea {
-        phi: Mat::from_fn(b.n(), b.k_prime(), |i, j| s * b.vectors()[(i, j)]),
+        phi,
+        mass_phi,
         evals: b.values().iter().map(|l| l * a).collect(),
-        mass: b.laplacian.mass.lumped().iter().map(|m| m / a).collect(),
+        mass,
     }
 }
 
@@ -154,26 +176,22 @@ fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> (M
     let e: Vec<f64> = e.into_iter().step_by(p.descriptor_step.max(1)).collect();
     let w = wave_kernel_signature(&s.evals, s.phi.as_ref(), &e, sigma);
     let l = landmark_wave_kernels(&s.evals, s.phi.as_ref(), landmarks, &e, sigma);
-    let mut f = Mat::from_fn(w.nrows(), w.ncols() + l.ncols(), |i, j| {
-        if j < w.ncols() {
-            w[(i, j)]
-        } else {
-            l[(i, j - w.ncols())]
-        }
-    });
+    let mut f = Mat::zeros(w.nrows(), w.ncols() + l.ncols());
+    f.as_mut().subcols_mut(0, w.ncols()).copy_from(&w);
+    f.as_mut().subcols_mut(w.ncols(), l.ncols()).copy_from(&l);
     for j in 0..f.ncols() {
-        let n: f64 = (0..f.nrows())
-            .map(|i| f[(i, j)].powi(2) * s.mass[i])
+        let col = f.col_as_slice_mut(j);
+        let n = col
+            .iter()
+            .zip(&s.mass)
+            .map(|(x, m)| x * x * m)
             .sum::<f64>()
             .sqrt();
         if n > 0.0 {
-            for i in 0..f.nrows() {
-                f[(i, j)] /= n;
-            }
+            col.iter_mut().for_each(|x| *x /= n);
         }
     }
-    let n_wks = w.ncols();
-    (f, n_wks)
+    (f, w.ncols())
 }
 
 /// Area-weighted variance of each column of `m`, summed.
@@ -181,9 +199,10 @@ fn spread(m: MatRef<'_, f64>, mass: &[f64]) -> f64 {
     let total: f64 = mass.iter().sum();
     (0..m.ncols())
         .map(|j| {
-            let mean = (0..m.nrows()).map(|i| mass[i] * m[(i, j)]).sum::<f64>() / total;
+            let col = m.col(j);
+            let mean = (0..m.nrows()).map(|i| mass[i] * col[i]).sum::<f64>() / total;
             (0..m.nrows())
-                .map(|i| mass[i] * (m[(i, j)] - mean).powi(2))
+                .map(|i| mass[i] * (col[i] - mean).powi(2))
                 .sum::<f64>()
                 / total
         })
@@ -219,11 +238,9 @@ fn feature_blocks(
         let mut c0 = g.ncols();
         for (e, scale) in &blocks {
             let e = e[s];
-            for j in 0..e.ncols() {
-                for i in 0..e.nrows() {
-                    out[(i, c0 + j)] = scale * e[(i, j)];
-                }
-            }
+            out.as_mut()
+                .subcols_mut(c0, e.ncols())
+                .copy_from(e * faer::Scale(*scale));
             c0 += e.ncols();
         }
         out
@@ -258,6 +275,84 @@ fn landmark_distances(
         }
     }
     Ok(d)
+}
+
+/// What the matcher needs of one shape, computed for the two shapes on two
+/// threads (the dense products here run on one thread each).
+struct Shape {
+    unit: UnitArea,
+    /// Wave kernel signatures, then landmark wave kernels ($n\times q$).
+    descriptors: Mat<f64>,
+    /// Signature columns among the descriptors (the first ones).
+    n_wks: usize,
+    /// The descriptors' coefficients in the first $k$ functions.
+    coefs: Mat<f64>,
+    /// The same in the first $k_{\text{final}}$, for descriptor preservation.
+    coefs_final: Mat<f64>,
+    /// Multiplication operators of the descriptors ($k\times k$).
+    ops: Vec<Mat<f64>>,
+    /// Landmark distances ÷ √area ($n\times l$).
+    distances: Mat<f64>,
+    /// Orientations of pairs of landmark distances ($n\times 0$ at share 0).
+    orientations: Mat<f64>,
+}
+
+impl Shape {
+    fn new(
+        mesh: &cqhb_mesh::TriMesh,
+        basis: &SpectralBasis,
+        landmarks: &[usize],
+        k: usize,
+        p: &AnchoredMatchParams,
+    ) -> Result<Self, AppsError> {
+        let unit = unit_area(basis);
+        let (descriptors, n_wks) = self::descriptors(&unit, landmarks, p);
+        let coefs = unit.project(k, &descriptors);
+        let coefs_final = unit.project(p.zoomout.k_final, &descriptors);
+        let ops = if p.fmap.descriptor_commutativity > 0.0 {
+            multiplication_operators(
+                unit.phi.as_ref().subcols(0, k),
+                &unit.mass,
+                descriptors.as_ref(),
+            )
+        } else {
+            Vec::new()
+        };
+        let distances = landmark_distances(mesh, basis, landmarks, p.distance_time_factor)?;
+        let orientations = if p.orientation_share > 0.0 {
+            let l = distances.ncols().min(ORIENTATION_LANDMARKS);
+            let cols: Vec<usize> = (0..l).map(|i| i * distances.ncols() / l.max(1)).collect();
+            let pairs: Vec<[usize; 2]> = (0..l)
+                .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
+                .map(|[a, b]| [cols[a], cols[b]])
+                .collect();
+            distance_orientation(mesh, distances.as_ref(), &pairs)?
+        } else {
+            Mat::zeros(distances.nrows(), 0)
+        };
+        Ok(Self {
+            unit,
+            descriptors,
+            n_wks,
+            coefs,
+            coefs_final,
+            ops,
+            distances,
+            orientations,
+        })
+    }
+}
+
+/// `[f(0), f(1)]`, `f(1)` on a second thread (a panic there resumes here).
+fn on_both<T: Send>(f: impl Fn(usize) -> T + Sync) -> [T; 2] {
+    std::thread::scope(|scope| {
+        let second = scope.spawn(|| f(1));
+        let first = f(0);
+        let second = second
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        [first, second]
+    })
 }
 
 /// What [`anchored_match`] returns: (initial $k\times k$ `fmap_12`, final
@@ -310,7 +405,6 @@ pub(super) fn anchored_match(
             });
         }
     }
-    let (s1, s2) = (unit_area(bases[0]), unit_area(bases[1]));
     // At most MAX_LANDMARKS of the pairs (evenly spaced in the given order)
     // become descriptors and distance features; all stay hard constraints.
     let used: Vec<[u32; 2]> = if pairs.len() > MAX_LANDMARKS {
@@ -320,75 +414,55 @@ pub(super) fn anchored_match(
     } else {
         pairs.to_vec()
     };
-    let l1: Vec<usize> = used.iter().map(|q| q[0] as usize).collect();
-    let l2: Vec<usize> = used.iter().map(|q| q[1] as usize).collect();
-    let ((f1, n_wks), (f2, _)) = (descriptors(&s1, &l1, p), descriptors(&s2, &l2, p));
-    let (p1, p2) = (s1.phi.as_ref().subcols(0, k), s2.phi.as_ref().subcols(0, k));
-    let project = |phi: MatRef<'_, f64>, m: &[f64], f: &Mat<f64>| -> Mat<f64> {
-        let df = Mat::from_fn(f.nrows(), f.ncols(), |i, j| m[i] * f[(i, j)]);
-        phi.transpose() * df.as_ref()
-    };
-    let (a, b) = (project(p1, &s1.mass, &f1), project(p2, &s2.mass, &f2));
-    let ops: Vec<(Mat<f64>, Mat<f64>)> = if p.fmap.descriptor_commutativity > 0.0 {
-        multiplication_operators(p1, &s1.mass, f1.as_ref())
-            .into_iter()
-            .zip(multiplication_operators(p2, &s2.mass, f2.as_ref()))
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let [s1, s2] = on_both(|i| {
+        let landmarks: Vec<usize> = used.iter().map(|q| q[i] as usize).collect();
+        Shape::new(meshes[i], bases[i], &landmarks, k, p)
+    });
+    let (s1, s2) = (s1?, s2?);
+    let ops: Vec<(Mat<f64>, Mat<f64>)> = s1.ops.into_iter().zip(s2.ops).collect();
     let c0 = solve_fmap(
-        a.as_ref(),
-        b.as_ref(),
-        &s1.evals[..k],
-        &s2.evals[..k],
+        s1.coefs.as_ref(),
+        s2.coefs.as_ref(),
+        &s1.unit.evals[..k],
+        &s2.unit.evals[..k],
         &ops,
         &p.fmap,
     )?;
+    let (p1, p2) = (
+        s1.unit.phi.as_ref().subcols(0, k),
+        s2.unit.phi.as_ref().subcols(0, k),
+    );
     let p2p0 = p2p_from_fmap(c0.as_ref(), p1, p2);
-    let g1 = landmark_distances(meshes[0], bases[0], &l1, p.distance_time_factor)?;
-    let g2 = landmark_distances(meshes[1], bases[1], &l2, p.distance_time_factor)?;
-    let orientation = |mesh: &cqhb_mesh::TriMesh, g: &Mat<f64>| {
-        let l = g.ncols().min(ORIENTATION_LANDMARKS);
-        let cols: Vec<usize> = (0..l).map(|i| i * g.ncols() / l.max(1)).collect();
-        let pairs: Vec<[usize; 2]> = (0..l)
-            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
-            .map(|[a, b]| [cols[a], cols[b]])
-            .collect();
-        distance_orientation(mesh, g.as_ref(), &pairs)
-    };
-    let (o1, o2) = if p.orientation_share > 0.0 {
-        (orientation(meshes[0], &g1)?, orientation(meshes[1], &g2)?)
-    } else {
-        (Mat::zeros(g1.nrows(), 0), Mat::zeros(g2.nrows(), 0))
-    };
+    let n_wks = s1.n_wks;
     let features = feature_blocks(
-        [&g1, &g2],
+        [&s1.distances, &s2.distances],
         &[
             (
-                [f1.as_ref().subcols(0, n_wks), f2.as_ref().subcols(0, n_wks)],
+                [
+                    s1.descriptors.as_ref().subcols(0, n_wks),
+                    s2.descriptors.as_ref().subcols(0, n_wks),
+                ],
                 p.signature_share,
             ),
-            ([o1.as_ref(), o2.as_ref()], p.orientation_share),
+            (
+                [s1.orientations.as_ref(), s2.orientations.as_ref()],
+                p.orientation_share,
+            ),
         ],
-        [&s1.mass, &s2.mass],
-    );
-    // the descriptors' coefficients up to k_final, for descriptor preservation
-    let (da, db) = (
-        project(s1.phi.as_ref().subcols(0, kf), &s1.mass, &f1),
-        project(s2.phi.as_ref().subcols(0, kf), &s2.mass, &f2),
+        [&s1.unit.mass, &s2.unit.mass],
     );
     let (c, p2p) = anchored_zoomout(
         c0.as_ref(),
-        s1.phi.as_ref().subcols(0, kf),
-        s2.phi.as_ref().subcols(0, kf),
+        s1.unit.phi.as_ref().subcols(0, kf),
+        s2.unit.phi.as_ref().subcols(0, kf),
         [features[0].as_ref(), features[1].as_ref()],
         pairs,
-        Some((da.as_ref(), db.as_ref())),
+        Some((s1.coefs_final.as_ref(), s2.coefs_final.as_ref())),
         &p.zoomout,
     )?;
-    let before = distance_distortion(&g1, &g2, &s2.mass, &p2p0);
-    let after = distance_distortion(&g1, &g2, &s2.mass, &p2p);
+    let (g1, g2) = (&s1.distances, &s2.distances);
+    let before = distance_distortion(g1, g2, &s2.unit.mass, &p2p0);
+    let after = distance_distortion(g1, g2, &s2.unit.mass, &p2p);
     let check = super::RefinementCheck {
         before,
         after,
