@@ -182,9 +182,45 @@ pub fn wave_kernel_signature(
     energies: &[f64],
     sigma: f64,
 ) -> Mat<f64> {
+    wave_descriptors(evals, evecs, &[], energies, sigma)
+}
+
+/// [`wave_kernel_signature`] and [`landmark_wave_kernels`] side by side in
+/// one matrix ($n\times (1 + p)q$: the $q$ signatures, then the landmarks'
+/// kernels), each product written in place.
+///
+/// # Panics
+/// If a landmark is not a row of `evecs`.
+pub fn wave_descriptors(
+    evals: &[f64],
+    evecs: MatRef<'_, f64>,
+    landmarks: &[usize],
+    energies: &[f64],
+    sigma: f64,
+) -> Mat<f64> {
     let w = wave_weights(evals, energies, sigma);
-    let sq = Mat::from_fn(evecs.nrows(), evals.len(), |x, i| evecs[(x, i)].powi(2));
-    sq * w.transpose()
+    let q = energies.len();
+    let mut out = Mat::zeros(evecs.nrows(), (1 + landmarks.len()) * q);
+    let mut sq = evecs.to_owned();
+    for j in 0..sq.ncols() {
+        sq.col_as_slice_mut(j).iter_mut().for_each(|x| *x *= *x);
+    }
+    let (mut wks, mut lwks) = out.as_mut().split_at_col_mut(q);
+    wks.copy_from(sq.as_ref() * w.transpose());
+    // coefficients (k' × p·q): w[c, i] φ_i(p_l)
+    let coef = Mat::from_fn(evals.len(), landmarks.len() * q, |i, col| {
+        let (l, c) = (col / q, col % q);
+        w[(c, i)] * evecs[(landmarks[l], i)]
+    });
+    faer::linalg::matmul::matmul(
+        lwks.as_mut(),
+        faer::Accum::Replace,
+        evecs,
+        coef.as_ref(),
+        1.0,
+        faer::Par::Seq,
+    );
+    out
 }
 
 /// Wave kernels around landmarks (pyFM's scaled `lm_WKS`): column

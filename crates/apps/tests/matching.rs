@@ -396,11 +396,13 @@ fn descriptors_are_intrinsic_and_heat_kernels_symmetric() {
 
 /// pyFM's wave kernels: the energies follow its `auto_WKS` formula, the
 /// signature is the diagonal of the landmark kernels, the landmark kernels
-/// are symmetric, and the batched multiplication operators equal the
-/// one-at-a-time ones.
+/// are symmetric, the combined matrix is the two side by side, and the
+/// batched multiplication operators equal the one-at-a-time ones.
 #[test]
 fn wave_kernels_follow_pyfm_and_operators_batch_exactly() {
-    use cqhb_apps::descriptors::{landmark_wave_kernels, wave_energies, wave_kernel_signature};
+    use cqhb_apps::descriptors::{
+        landmark_wave_kernels, wave_descriptors, wave_energies, wave_kernel_signature,
+    };
     use cqhb_apps::fmap::{multiplication_operator, multiplication_operators};
     let (m1, _, _) = permuted_pair();
     let b = SpectralBasis::compute(&m1, &BasisParams::new(30), 0).unwrap();
@@ -414,6 +416,10 @@ fn wave_kernels_follow_pyfm_and_operators_batch_exactly() {
     let w = wave_kernel_signature(ev, phi, &e, sigma);
     let l = landmark_wave_kernels(ev, phi, &points, &e, sigma);
     let q = e.len();
+    let both = wave_descriptors(ev, phi, &points, &e, sigma);
+    assert_eq!(both.ncols(), q + l.ncols());
+    assert!(max_diff(&both.as_ref().subcols(0, q).to_owned(), &w) < 1e-15);
+    assert!(max_diff(&both.as_ref().subcols(q, l.ncols()).to_owned(), &l) < 1e-15);
     for (i, &p) in points.iter().enumerate() {
         for c in 0..q {
             // k_e(p, p) is the signature at p

@@ -49,12 +49,18 @@ pub fn nearest_neighbors(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> V
 /// not stored but recomputed by every search.
 #[derive(Debug, Clone)]
 pub struct FixedBlock {
-    points: Mat<f64>,
-    queries: Mat<f64>,
-    /// $F_q F_p^\top$, column $j$ the products with point $j$ (contiguous
-    /// over the queries); `None` above [`MAX_FIXED_CROSS`].
-    cross: Option<Mat<f64>>,
-    norms: Vec<f64>,
+    /// Rows of the points and of the queries.
+    rows: (usize, usize),
+    store: FixedStore,
+}
+
+#[derive(Debug, Clone)]
+enum FixedStore {
+    /// $F_q F_p^\top$ (column $j$ the products with point $j$, contiguous
+    /// over the queries) and $\lVert F_p\rVert^2$.
+    Products { cross: Mat<f64>, norms: Vec<f64> },
+    /// $F_p$ and $F_q$, above [`MAX_FIXED_CROSS`].
+    Columns { points: Mat<f64>, queries: Mat<f64> },
 }
 
 impl FixedBlock {
@@ -70,13 +76,46 @@ impl FixedBlock {
     #[doc(hidden)]
     pub fn with_limit(points: MatRef<'_, f64>, queries: MatRef<'_, f64>, limit: usize) -> Self {
         assert_eq!(points.ncols(), queries.ncols(), "FixedBlock: dimensions");
-        let cross = (queries.nrows().saturating_mul(points.nrows()) <= limit)
-            .then(|| queries * points.transpose());
+        let (n, m) = (points.nrows(), queries.nrows());
+        let store = if m.saturating_mul(n) <= limit {
+            // the products by column blocks of points, one block per thread
+            let mut cross = Mat::<f64>::zeros(m, n);
+            let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+            let per_thread = n.div_ceil(threads.max(1)).max(1);
+            std::thread::scope(|s| {
+                let mut rest = cross.as_mut();
+                let mut p0 = 0;
+                while p0 < n {
+                    let width = per_thread.min(n - p0);
+                    let (block, tail) = rest.split_at_col_mut(width);
+                    rest = tail;
+                    let p = points.subrows(p0, width);
+                    s.spawn(move || {
+                        faer::linalg::matmul::matmul(
+                            block,
+                            faer::Accum::Replace,
+                            queries,
+                            p.transpose(),
+                            1.0,
+                            faer::Par::Seq,
+                        );
+                    });
+                    p0 += width;
+                }
+            });
+            FixedStore::Products {
+                cross,
+                norms: row_norms(points),
+            }
+        } else {
+            FixedStore::Columns {
+                points: points.to_owned(),
+                queries: queries.to_owned(),
+            }
+        };
         Self {
-            norms: row_norms(points),
-            points: points.to_owned(),
-            queries: queries.to_owned(),
-            cross,
+            rows: (n, m),
+            store,
         }
     }
 }
@@ -99,12 +138,17 @@ pub fn nearest_neighbors_with(
     );
     assert_eq!(
         (points.nrows(), queries.nrows()),
-        (fixed.points.nrows(), fixed.queries.nrows()),
+        fixed.rows,
         "nearest_neighbors_with: rows of the fixed block"
     );
-    match &fixed.cross {
-        Some(cross) => search(points, queries, Some((cross.as_ref(), &fixed.norms))),
-        None => {
+    match &fixed.store {
+        FixedStore::Products { cross, norms } => {
+            search(points, queries, Some((cross.as_ref(), norms)))
+        }
+        FixedStore::Columns {
+            points: f_p,
+            queries: f_q,
+        } => {
             let cat = |a: MatRef<'_, f64>, b: &Mat<f64>| {
                 Mat::from_fn(a.nrows(), a.ncols() + b.ncols(), |i, j| {
                     if j < a.ncols() {
@@ -114,7 +158,7 @@ pub fn nearest_neighbors_with(
                     }
                 })
             };
-            let (p, q) = (cat(points, &fixed.points), cat(queries, &fixed.queries));
+            let (p, q) = (cat(points, f_p), cat(queries, f_q));
             search(p.as_ref(), q.as_ref(), None)
         }
     }

@@ -33,7 +33,7 @@
 
 use faer::{Mat, MatRef};
 
-use crate::descriptors::{landmark_wave_kernels, wave_energies, wave_kernel_signature};
+use crate::descriptors::{wave_descriptors, wave_energies};
 use crate::error::AppsError;
 use crate::fmap::{
     AnchoredParams, FmapParams, anchored_zoomout, multiplication_operators, p2p_from_fmap,
@@ -174,11 +174,7 @@ fn unit_area(b: &SpectralBasis) -> UnitArea {
 fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> (Mat<f64>, usize) {
     let (e, sigma) = wave_energies(&s.evals, p.energies);
     let e: Vec<f64> = e.into_iter().step_by(p.descriptor_step.max(1)).collect();
-    let w = wave_kernel_signature(&s.evals, s.phi.as_ref(), &e, sigma);
-    let l = landmark_wave_kernels(&s.evals, s.phi.as_ref(), landmarks, &e, sigma);
-    let mut f = Mat::zeros(w.nrows(), w.ncols() + l.ncols());
-    f.as_mut().subcols_mut(0, w.ncols()).copy_from(&w);
-    f.as_mut().subcols_mut(w.ncols(), l.ncols()).copy_from(&l);
+    let mut f = wave_descriptors(&s.evals, s.phi.as_ref(), landmarks, &e, sigma);
     for j in 0..f.ncols() {
         let col = f.col_as_slice_mut(j);
         let n = col
@@ -191,7 +187,7 @@ fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> (M
             col.iter_mut().for_each(|x| *x /= n);
         }
     }
-    (f, w.ncols())
+    (f, e.len())
 }
 
 /// Area-weighted variance of each column of `m`, summed.
