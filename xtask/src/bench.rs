@@ -14,7 +14,7 @@ use std::process::Command;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use cqhb_apps::matching::{MatchMethod, MatchParams, Refine, match_shapes};
+use cqhb_apps::matching::{MatchParams, match_meshes};
 use cqhb_apps::{BasisParams, Correspondence, SpectralBasis, couple_bases};
 use cqhb_joint::CoupleParams;
 use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
@@ -58,7 +58,7 @@ const STAGES: &[(&str, &str, bool)] = &[
     ),
     (
         "match-tosca",
-        "end to end: both eigenbases (k' = 60), coupling, map, ZoomOut; 8_man_01 ↔ 8_gorilla_01 (5,000 V each)",
+        "end to end as `cqhb match` by default (anchored, k' = 100): both eigenbases, the matcher; 8_man_01 ↔ 8_gorilla_01 (5,000 V each), 10 ground-truth rows (i·⌊N/10⌋) as the points",
         true,
     ),
 ];
@@ -158,26 +158,19 @@ pub fn stage(name: &str, data: &Path) -> Result<()> {
             };
             let ((m1, v1), (m2, v2)) = (read("8_man_01")?, read("8_gorilla_01")?);
             let all = pairs_from_lists(&v1, &v2)?;
-            let cand: Vec<usize> = all.iter().map(|p| p[0] as usize).collect();
-            let chosen = cqhb_apps::sample::farthest_points(m1.positions(), &cand, cand[0], 25);
-            let pairs: Vec<[u32; 2]> = chosen
-                .iter()
-                .filter_map(|v| all.iter().find(|p| p[0] as usize == *v).copied())
-                .collect();
-            let params = MatchParams {
-                method: MatchMethod::Coupled,
-                refine: Refine::ZoomOut,
-                ..MatchParams::default()
-            };
+            // issue #14's protocol: rows r = i·⌊N/10⌋
+            let pairs: Vec<[u32; 2]> = (0..10).map(|i| all[i * (all.len() / 10)]).collect();
+            let params = MatchParams::default();
+            let k_prime = params.anchored.zoomout.k_final.max(params.k);
             let s = best_of(3, || {
-                let p = BasisParams::new(60);
+                let p = BasisParams::new(k_prime);
                 let (b1, b2) = std::thread::scope(|s| {
                     let h = s.spawn(|| SpectralBasis::compute(&m1, &p, 0));
                     let b2 = SpectralBasis::compute(&m2, &p, 1);
                     (h.join(), b2)
                 });
                 let b1 = b1.map_err(|_| anyhow::anyhow!("eigensolve thread panicked"))??;
-                Ok(match_shapes(&b1, &b2?, &pairs, &params)?)
+                Ok(match_meshes([&m1, &m2], &b1, &b2?, &pairs, &params)?)
             })?;
             (s, m1.n_vertices() + m2.n_vertices())
         }

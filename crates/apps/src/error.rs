@@ -48,6 +48,15 @@ pub enum AppsError {
         /// Vertices of the shape.
         n_vertices: usize,
     },
+    /// Vertices with no mass (in no face, or only in zero-area faces): the
+    /// mass matrix is singular and so is $W\phi = \lambda D\phi$.
+    #[error("shape {shape}: {vertices}")]
+    ZeroMass {
+        /// Index of the shape.
+        shape: usize,
+        /// Which vertices.
+        vertices: crate::pipeline::ZeroMassVertices,
+    },
     /// A coupling has no correspondences (or no functions).
     #[error("coupling {coupling} ({between}): no correspondences")]
     EmptyCoupling {

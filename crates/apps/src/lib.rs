@@ -46,5 +46,6 @@ pub mod similarity;
 
 pub use error::AppsError;
 pub use pipeline::{
-    BasisParams, BasisTimings, Correspondence, CoupledBases, SpectralBasis, couple_bases,
+    BasisParams, BasisTimings, Correspondence, CoupledBases, SpectralBasis, ZeroMassVertices,
+    couple_bases, zero_mass_vertices,
 };

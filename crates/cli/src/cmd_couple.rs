@@ -305,7 +305,7 @@ fn read_correspondences(
 fn read_function_matrix(path: &str, mesh: &(String, TriMesh)) -> Result<Mat<f64>> {
     let bytes = cqhb_mesh::io::read_regular_file(Path::new(path))
         .with_context(|| format!("{path}: cannot read the functions"))
-        .map_err(|e| input_error!("{e:#}"))?;
+        .map_err(|e| input_error!("{}", crate::chain_text(&e)))?;
     let Some((shape, data)) = cqhb_io::npy::decode(&bytes) else {
         return Err(input_error!(
             "{path}: not a float64 (<f8), C-order .npy file"
@@ -384,7 +384,7 @@ fn read_weights(path: &Path, k: usize) -> Result<Vec<f64>> {
     let name = path.display();
     let text = crate::read_text(path)
         .with_context(|| format!("{name}: cannot read the weights"))
-        .map_err(|e| input_error!("{e:#}"))?;
+        .map_err(|e| input_error!("{}", crate::chain_text(&e)))?;
     let mut weights = Vec::new();
     for (l, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
@@ -452,7 +452,7 @@ pub fn read_pairs_spec(
         }
         return cqhb_mesh::corr::pairs_from_lists(&la, &lb)
             .with_context(|| format!("{a} and {b}"))
-            .map_err(|e| input_error!("{e:#}"));
+            .map_err(|e| input_error!("{}", crate::chain_text(&e)));
     }
     Ok(cqhb_mesh::corr::read_pairs(
         spec,
@@ -748,9 +748,10 @@ pub fn run(args: CoupleArgs) -> Result<()> {
 fn print_summary(names: &[String], out: &pipeline::Output) {
     let info = &out.coupled.info;
     for (i, name) in names.iter().enumerate() {
-        println!(
+        outln!(
             "mesh {i} ({name}): off/diag ratio {:.4} (uncoupled {:.4})",
-            info.off_diagonal_ratio[i], info.initial_off_diagonal_ratio[i]
+            info.off_diagonal_ratio[i],
+            info.initial_off_diagonal_ratio[i]
         );
     }
     for (e, link) in out.links.iter().enumerate() {
@@ -758,7 +759,7 @@ fn print_summary(names: &[String], out: &pipeline::Output) {
             Link::Points(_) => "points",
             Link::Functions(_) => "functions",
         };
-        println!(
+        outln!(
             "coupling {}–{} ({} {what}): residual {:.4} → {:.4}",
             link.source(),
             link.target(),
@@ -769,12 +770,12 @@ fn print_summary(names: &[String], out: &pipeline::Output) {
     }
     let seconds = info.timings.optimize;
     match info.method {
-        Method::Optimize => println!(
+        Method::Optimize => outln!(
             "optimizer: {} iterations, {seconds:.3} s",
             info.optimizer.first().map_or(0, |o| o.iterations)
         ),
-        Method::Procrustes => println!("Procrustes limit (closed form), {seconds:.3} s"),
-        Method::Bands { size } => println!(
+        Method::Procrustes => outln!("Procrustes limit (closed form), {seconds:.3} s"),
+        Method::Bands { size } => outln!(
             "optimizer: {} bands of {size}, {} iterations in all, {seconds:.3} s",
             info.optimizer.len(),
             info.optimizer.iter().map(|o| o.iterations).sum::<usize>()

@@ -45,7 +45,7 @@ pub fn run(args: ConvertArgs) -> Result<()> {
 fn read_scalars(path: &Path, n: usize) -> Result<Vec<f64>> {
     let text = crate::read_text(path)
         .with_context(|| format!("{}: cannot read the scalar field", path.display()))
-        .map_err(|e| input_error!("{e:#}"))?;
+        .map_err(|e| input_error!("{}", crate::chain_text(&e)))?;
     let mut values = Vec::with_capacity(n.min(text.len() / 2 + 1));
     for (k, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or_default().trim();

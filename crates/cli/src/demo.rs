@@ -161,28 +161,29 @@ pub fn run(args: DemoArgs) -> Result<()> {
     staging.commit()?;
     let dir = &args.out;
 
-    println!(
+    outln!(
         "cqhb demo: an ellipsoid and a bumpy sphere ({} vertices each), {} correspondences, k = {k}, k' = {}",
         pair.meshes[0].n_vertices(),
         args.points,
         opts.params.k_prime()
     );
-    println!(
+    outln!(
         "  off/diag ratio of Φ̂ᵀWΦ̂ (0 = eigenbasis):  shape 0 {:.4}, shape 1 {:.4}",
-        coupled.info.off_diagonal_ratio[0], coupled.info.off_diagonal_ratio[1]
+        coupled.info.off_diagonal_ratio[0],
+        coupled.info.off_diagonal_ratio[1]
     );
-    println!(
+    outln!(
         "  functional map of the true correspondence, off/diag ratio: eigenbases {r_eig:.3}, coupled bases {r_coupled:.3} ({:.1}× more diagonal)",
         r_eig / r_coupled
     );
-    println!(
+    outln!(
         "  coupling residual {:.3} → {:.3}; eigensolves {eigensolve:.2} s, optimization {:.2} s ({} iterations)",
         coupled.info.initial_coupling_residual[0],
         coupled.info.coupling_residual[0],
         coupled.info.timings.optimize,
         coupled.info.optimizer.first().map_or(0, |o| o.iterations)
     );
-    println!("  outputs in {}", dir.display());
+    outln!("  outputs in {}", dir.display());
     if !coupled.info.converged {
         let budget = opts.params.coupling.couple.optimizer.max_iterations;
         return Err(not_converged(dir, coupled, budget));

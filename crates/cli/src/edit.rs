@@ -20,7 +20,7 @@ fn read_anchors(
     let name = path.display();
     let text = crate::read_text(path)
         .with_context(|| format!("{name}: cannot read the anchors"))
-        .map_err(|e| input_error!("{e:#}"))?;
+        .map_err(|e| input_error!("{}", crate::chain_text(&e)))?;
     let (mut vertices, mut disp) = (Vec::new(), Vec::new());
     // (vertex, line) of every anchor so far, for the duplicate check.
     let mut lines: Vec<(usize, usize)> = Vec::new();
@@ -120,7 +120,7 @@ pub fn run(args: EditArgs) -> Result<()> {
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&staging.path().join("edit.json"), &bytes)?;
     staging.commit()?;
-    println!(
+    outln!(
         "{} anchors edited on {} and transferred to {}: {}",
         anchors.len(),
         p.meshes[0].0,

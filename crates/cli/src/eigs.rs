@@ -7,6 +7,7 @@ use cqhb_lanczos::{MassMatrix, Params, Pencil, Progress, Shift, solve_with_progr
 use cqhb_laplacian::{Mass, assemble};
 
 use crate::args::EigsArgs;
+use crate::input_error;
 use crate::staging::{Layout, Staging};
 
 pub fn run(args: EigsArgs) -> Result<()> {
@@ -24,6 +25,9 @@ pub fn run(args: EigsArgs) -> Result<()> {
         Mass::Diagonal(d) => MassMatrix::Diagonal(d),
         Mass::Full(m) => MassMatrix::Sparse(m.as_ref()),
     };
+    if let Some(v) = cqhb_apps::zero_mass_vertices(&mesh, &lap) {
+        return Err(input_error!("{name}: {v}"));
+    }
     let pencil =
         Pencil::new(lap.stiffness.as_ref(), mass).with_context(|| format!("{name}: (W, D)"))?;
     let params = Params {

@@ -65,7 +65,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let unreachable = report["unreachable_points"].as_u64().unwrap_or(0);
     if let Some(w) = unreachable_warning(&report, &m1.0) {
         eprintln!("{w}");
-        println!(
+        outln!(
             "mean geodesic error inf (× √area of {}) over {} points; {:.4} over the {} on the right component",
             m1.0,
             truth.len(),
@@ -75,7 +75,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             truth.len() as u64 - unreachable
         );
     } else {
-        println!(
+        outln!(
             "mean geodesic error {:.4} (× √area of {}) over {} points",
             report["mean_geodesic_error"].as_f64().unwrap_or(f64::NAN),
             m1.0,

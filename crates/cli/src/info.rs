@@ -33,11 +33,11 @@ pub fn run(args: InfoArgs) -> Result<()> {
         } else {
             serde_json::to_string_pretty(&infos)?
         };
-        println!("{text}");
+        outln!("{text}");
     } else {
         for (k, info) in infos.iter().enumerate() {
             if k > 0 {
-                println!();
+                outln!();
             }
             print_human(info);
         }
@@ -69,37 +69,44 @@ fn describe(path: &Path, format: Option<Format>) -> Result<MeshInfo> {
 fn print_human(i: &MeshInfo) {
     let r = &i.report;
     let b = &r.bounding_box;
-    println!("{} ({})", i.file, i.format);
-    println!("  vertices      {}", r.vertices);
-    println!("  faces         {}", r.faces);
-    println!("  edges         {}", r.edges);
-    println!("  area          {:.6e}", r.area);
-    println!(
+    outln!("{} ({})", i.file, i.format);
+    outln!("  vertices      {}", r.vertices);
+    outln!("  faces         {}", r.faces);
+    outln!("  edges         {}", r.edges);
+    outln!("  area          {:.6e}", r.area);
+    outln!(
         "  bounding box  [{:.4e}, {:.4e}, {:.4e}] – [{:.4e}, {:.4e}, {:.4e}] (diagonal {:.4e})",
-        b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2], i.bounding_box_diagonal
+        b.min[0],
+        b.min[1],
+        b.min[2],
+        b.max[0],
+        b.max[1],
+        b.max[2],
+        i.bounding_box_diagonal
     );
-    println!("  components    {}", r.components);
-    println!(
+    outln!("  components    {}", r.components);
+    outln!(
         "  boundary      {} loops, {} edges",
-        r.boundary_loops, r.boundary_edges
+        r.boundary_loops,
+        r.boundary_edges
     );
     match r.genus {
-        Some(g) => println!(
+        Some(g) => outln!(
             "  genus         {g} (Euler characteristic {})",
             r.euler_characteristic
         ),
-        None => println!(
+        None => outln!(
             "  genus         undefined (not an oriented manifold; Euler characteristic {})",
             r.euler_characteristic
         ),
     }
-    println!("  min quality   {:.3e}", r.min_quality);
+    outln!("  min quality   {:.3e}", r.min_quality);
     if i.findings.is_empty() {
-        println!("  findings      none");
+        outln!("  findings      none");
     } else {
         for (k, f) in i.findings.iter().enumerate() {
             let label = if k == 0 { "findings" } else { "" };
-            println!("  {label:<13} {f}");
+            outln!("  {label:<13} {f}");
         }
     }
 }

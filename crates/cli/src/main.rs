@@ -9,6 +9,14 @@
 //! naming the file and position, followed by their causes, never a backtrace.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+/// `println!` that ends the process quietly (exit 0) when stdout is closed
+/// (`cqhb info a.off | head -1`), where `println!` would panic. Defined
+/// before the modules so that every one of them sees it.
+macro_rules! outln {
+    () => { $crate::stdout_line(format_args!("")) };
+    ($($t:tt)*) => { $crate::stdout_line(format_args!($($t)*)) };
+}
+
 mod args;
 mod cmd_couple;
 mod convert;
@@ -48,6 +56,25 @@ macro_rules! input_error {
     ($($t:tt)*) => { anyhow::Error::new($crate::InputError(format!($($t)*))) };
 }
 pub(crate) use input_error;
+
+/// Writes one line to stdout (see [`outln`]); a closed pipe ends the
+/// process with exit 0, any other write error with exit 1.
+pub(crate) fn stdout_line(line: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    let written = out
+        .write_fmt(line)
+        .and_then(|()| out.write_all(b"\n"))
+        .and_then(|()| out.flush());
+    match written {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => {
+            eprintln!("cqhb: error: cannot write to stdout: {e}");
+            std::process::exit(1)
+        }
+    }
+}
 
 /// The text of an input file: a regular file
 /// ([`cqhb_mesh::io::read_regular_file`], never a FIFO or device) of UTF-8.
@@ -130,6 +157,31 @@ fn is_input_error(e: &anyhow::Error) -> bool {
     })
 }
 
+/// `e` and its causes on one line, joined by ": ", without the repeats
+/// [`causes`] drops.
+pub(crate) fn chain_text(e: &anyhow::Error) -> String {
+    std::iter::once(e.to_string())
+        .chain(causes(e))
+        .collect::<Vec<_>>()
+        .join(": ")
+}
+
+/// The causes of `e` worth a line: those whose text the line before does
+/// not already end with (an error that prints its source, such as
+/// "a.off: No such file or directory", would otherwise repeat it).
+fn causes(e: &anyhow::Error) -> Vec<String> {
+    let mut previous = e.to_string();
+    let mut out = Vec::new();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !previous.ends_with(&text) {
+            out.push(text.clone());
+        }
+        previous = text;
+    }
+    out
+}
+
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
     // A panic is a bug: report it in one line and exit 1, without a backtrace.
@@ -140,7 +192,7 @@ fn main() -> ExitCode {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
             eprintln!("cqhb: error: {e}");
-            for cause in e.chain().skip(1) {
+            for cause in causes(&e) {
                 eprintln!("  caused by: {cause}");
             }
             if is_input_error(&e) {

@@ -198,14 +198,14 @@ pub fn run(args: MatchArgs) -> Result<()> {
         eprintln!("{w}");
     }
     match &evaluation {
-        Some(e) => println!(
+        Some(e) => outln!(
             "matched {} vertices; mean geodesic error {:.4} (× √area) over {} truth points; {:.2} s",
             m.p2p_21.len(),
             e["mean_geodesic_error"].as_f64().unwrap_or(f64::INFINITY),
             e["points"],
             t0.elapsed().as_secs_f64()
         ),
-        None => println!(
+        None => outln!(
             "matched {} vertices in {:.2} s; outputs in {}",
             m.p2p_21.len(),
             t0.elapsed().as_secs_f64(),

@@ -47,7 +47,7 @@ pub fn run(args: PoseArgs) -> Result<()> {
     )?;
     let out = TriMesh::new(z, tgt.triangles().to_vec())?;
     write_path(&out, &args.out, None, &WriteOptions::default())?;
-    println!(
+    outln!(
         "pose of {} ({} coefficients from {}) on {}: written to {}",
         p.meshes[0].0,
         args.count,

@@ -24,7 +24,7 @@ pub fn read_field(path: &std::path::Path, column: usize, n: usize) -> Result<Vec
     let name = path.display();
     let bytes = cqhb_mesh::io::read_regular_file(path)
         .with_context(|| format!("{name}: cannot read the field"))
-        .map_err(|e| input_error!("{e:#}"))?;
+        .map_err(|e| input_error!("{}", crate::chain_text(&e)))?;
     let (shape, data) = cqhb_io::npy::decode(&bytes)
         .ok_or_else(|| input_error!("{name}: not a little-endian float64 C-order .npy file"))?;
     let (rows, cols) = match shape.as_slice() {
@@ -75,6 +75,6 @@ pub fn run(args: RenderArgs) -> Result<()> {
         Grid::new(panels.len().min(3), args.width, args.height).compose(&panels)?
     };
     image.save_png(&args.out)?;
-    println!("{}", args.out.display());
+    outln!("{}", args.out.display());
     Ok(())
 }

@@ -108,7 +108,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&staging.path().join("similarity.json"), &bytes)?;
     staging.commit()?;
-    println!(
+    outln!(
         "{n} shapes, {} pairs, {} correspondences each: nearest-neighbour class accuracy {:.3}; {}",
         n * (n - 1) / 2,
         rows.len(),

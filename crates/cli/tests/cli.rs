@@ -144,6 +144,66 @@ fn every_malformed_fixture_exits_2_with_one_line_naming_the_file() {
     }
 }
 
+/// Issue #15 item 9: a vertex in no face is named, not reported as
+/// "B[4,4] = 0"; by `eigs` and by the commands that build bases.
+#[test]
+fn a_vertex_in_no_face_is_named() {
+    let d = tmp_dir("unreferenced");
+    let mesh = d.join("tet-plus-one.off");
+    std::fs::write(
+        &mesh,
+        "OFF\n5 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n5 5 5\n3 0 1 2\n3 0 1 3\n3 0 2 3\n3 1 2 3\n",
+    )
+    .unwrap();
+    let r = cqhb(&["eigs", s(&mesh), "--k", "2", "--out", s(&d.join("e"))]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("vertex 4 is in no face") && !r.stderr.contains("B[4,4]"),
+        "{}",
+        r.stderr
+    );
+    let r = cqhb(&[
+        "couple",
+        s(&mesh),
+        s(&mesh),
+        "--corr",
+        "identity",
+        "--k",
+        "2",
+        "--k-prime",
+        "3",
+        "--out",
+        s(&d.join("c")),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("vertex 4 is in no face"), "{}", r.stderr);
+}
+
+/// `cqhb info a.off | head -1`: a reader that goes away ends the process
+/// quietly with exit 0, not with an "internal error" panic about stdout.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    use std::process::{Command, Stdio};
+    let dir = tmp_dir("closed-stdout");
+    let mesh = dir.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "1", s(&mesh)]).code,
+        0
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cqhb"))
+        .args(["info", s(&mesh)])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the reader closes before the first line is written
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}
+
 #[test]
 fn usage_and_missing_files_exit_2() {
     assert_eq!(cqhb(&[]).code, 2);
@@ -152,6 +212,9 @@ fn usage_and_missing_files_exit_2() {
     let r = cqhb(&["info", "/nonexistent/x.off"]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("/nonexistent/x.off"), "{}", r.stderr);
+    // the OS's reason once, not again as a "caused by" line
+    assert_eq!(r.stderr.matches("No such file").count(), 1, "{}", r.stderr);
+    assert_eq!(r.stderr.lines().count(), 1, "{}", r.stderr);
     let r = cqhb(&["info", "mesh.xyz"]);
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("extension"), "{}", r.stderr);

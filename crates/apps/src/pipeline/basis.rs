@@ -55,12 +55,63 @@ pub struct SpectralBasis {
     pub timings: BasisTimings,
 }
 
+/// The vertices of a mesh without mass ($D_{ii} \le 0$ in the lumped
+/// mass): the first, whether it is in no face (else it lies only on
+/// zero-area faces), and how many.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ZeroMassVertices {
+    /// The lowest such vertex.
+    pub first: usize,
+    /// Whether [`Self::first`] is in no face at all.
+    pub first_in_no_face: bool,
+    /// Their number.
+    pub count: usize,
+}
+
+impl std::fmt::Display for ZeroMassVertices {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let why = if self.first_in_no_face {
+            "is in no face"
+        } else {
+            "lies only on zero-area faces"
+        };
+        write!(
+            f,
+            "vertex {} {why}, so its mass is 0 and W φ = λ D φ is singular ({} such vertices); remove them",
+            self.first, self.count
+        )
+    }
+}
+
+/// The vertices of `mesh` that `laplacian` gives no mass, if any: a
+/// singular $D$, which the eigensolver would refuse with a bare matrix
+/// index.
+pub fn zero_mass_vertices(mesh: &TriMesh, laplacian: &Laplacian) -> Option<ZeroMassVertices> {
+    let lumped = laplacian.mass.lumped();
+    let mut zero = lumped
+        .iter()
+        .enumerate()
+        .filter(|&(_, &m)| m <= 0.0 || m.is_nan());
+    let (first, _) = zero.next()?;
+    let count = 1 + zero.count();
+    let first_in_no_face = !mesh
+        .triangles()
+        .iter()
+        .any(|t| t.iter().any(|&v| v as usize == first));
+    Some(ZeroMassVertices {
+        first,
+        first_in_no_face,
+        count,
+    })
+}
+
 impl SpectralBasis {
     /// Assembles $(W, D)$ of `mesh` and solves for the first `params.eigs.k`
     /// eigenpairs. `shape` only names the shape in errors.
     ///
     /// # Errors
-    /// [`AppsError::Laplacian`] or [`AppsError::Eigen`] naming `shape`.
+    /// [`AppsError::Laplacian`], [`AppsError::ZeroMass`] or
+    /// [`AppsError::Eigen`] naming `shape`.
     pub fn compute(mesh: &TriMesh, params: &BasisParams, shape: usize) -> Result<Self, AppsError> {
         Self::compute_with_progress(mesh, params, shape, &mut |_| {})
     }
@@ -78,6 +129,9 @@ impl SpectralBasis {
         let t0 = Instant::now();
         let (laplacian, laplacian_info) = assemble(mesh, &params.laplacian)
             .map_err(|source| AppsError::Laplacian { shape, source })?;
+        if let Some(vertices) = zero_mass_vertices(mesh, &laplacian) {
+            return Err(AppsError::ZeroMass { shape, vertices });
+        }
         let assembly = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let eigen = {

@@ -56,7 +56,7 @@ mod run;
 mod sample;
 
 pub use bases::compute_bases;
-pub use basis::{BasisParams, BasisTimings, SpectralBasis};
+pub use basis::{BasisParams, BasisTimings, SpectralBasis, ZeroMassVertices, zero_mass_vertices};
 pub use coupled_bases::{
     Correspondence, CoupledBases, FunctionCorrespondence, Link, couple, couple_bases,
 };

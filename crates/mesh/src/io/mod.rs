@@ -178,11 +178,25 @@ pub fn read_path(path: impl AsRef<Path>, format: Option<Format>) -> Result<TriMe
 /// (after symlinks): reading a FIFO blocks until something writes to it,
 /// and a device such as `/dev/zero` never ends, so neither may be an input.
 ///
+/// The file is opened first (on Unix with `O_NONBLOCK`, so that opening a
+/// FIFO does not wait for a writer) and the check is made on the open
+/// file: checking the path and then opening it would leave a window in
+/// which the path could be swapped for a FIFO.
+///
 /// # Errors
 /// [`Error::Io`] naming the path, for a missing or unreadable file or one
 /// that is not a regular file (a folder, FIFO, socket or device).
 pub fn read_regular_file(path: &Path) -> Result<Vec<u8>, Error> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    use std::io::Read as _;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt as _;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let mut file = options.open(path).map_err(|e| Error::io(path, e))?;
+    let meta = file.metadata().map_err(|e| Error::io(path, e))?;
     if !meta.is_file() {
         let kind = if meta.is_dir() {
             "a folder"
@@ -194,7 +208,10 @@ pub fn read_regular_file(path: &Path) -> Result<Vec<u8>, Error> {
             std::io::Error::new(std::io::ErrorKind::InvalidInput, kind),
         ));
     }
-    std::fs::read(path).map_err(|e| Error::io(path, e))
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    Ok(bytes)
 }
 
 /// Serializes a mesh to bytes.
