@@ -209,6 +209,19 @@ pub enum ShapeArg {
     },
 }
 
+impl ShapeArg {
+    /// The output mesh.
+    pub fn out(&self) -> &std::path::Path {
+        match self {
+            Self::Icosphere { out, .. }
+            | Self::Grid { out, .. }
+            | Self::Torus { out, .. }
+            | Self::Ellipsoid { out, .. }
+            | Self::Bumpy { out, .. } => out,
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct LaplacianArgs {
     /// Input mesh.

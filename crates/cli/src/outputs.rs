@@ -28,9 +28,13 @@ pub fn check(command: &Command) -> Result<()> {
         Command::Edit(a) => folder("--out", &a.out),
         Command::Similarity(a) => folder("--out", &a.out),
         Command::PoseTransfer(a) => mesh_file("--out", &a.out),
-        Command::Render(a) => file("--out", &a.out),
+        Command::Render(a) => png_file("--out", &a.out),
         Command::Eval(a) => a.json.as_deref().map_or(Ok(()), |p| file("--json", p)),
-        Command::Convert(_) | Command::Generate(_) | Command::Info(_) => Ok(()),
+        // --to names the format whatever the extension
+        Command::Convert(a) if a.to.is_some() => file("output", &a.output),
+        Command::Convert(a) => mesh_file("output", &a.output),
+        Command::Generate(a) => mesh_file("output", a.shape.out()),
+        Command::Info(_) => Ok(()),
     }
 }
 
@@ -77,6 +81,23 @@ fn file(flag: &str, path: &Path) -> Result<()> {
         )),
         _ => Ok(()),
     }
+}
+
+/// [`file()`], and the extension is `.png` (what `render` writes): a PNG
+/// under another name would be read as that format by other tools.
+fn png_file(flag: &str, path: &Path) -> Result<()> {
+    file(flag, path)?;
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Err(input_error!(
+            "{flag} {}: render writes PNG; name the file .png",
+            path.display()
+        ));
+    }
+    Ok(())
 }
 
 /// [`file()`], and the extension names a mesh format.

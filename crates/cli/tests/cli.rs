@@ -179,6 +179,38 @@ fn a_vertex_in_no_face_is_named() {
     assert!(r.stderr.contains("vertex 4 is in no face"), "{}", r.stderr);
 }
 
+/// Output paths of the file-writing commands are checked before any work:
+/// a missing folder, a mesh extension naming no format, a PNG under
+/// another name.
+#[test]
+fn file_outputs_are_checked_first() {
+    let d = tmp_dir("file-outputs");
+    let mesh = d.join("ico.off");
+    assert_eq!(
+        cqhb(&["generate", "icosphere", "--level", "1", s(&mesh)]).code,
+        0
+    );
+    let missing = d.join("no-such-folder/b.off");
+    for args in [
+        vec!["convert", s(&mesh), s(&missing)],
+        vec!["generate", "icosphere", s(&missing)],
+    ] {
+        let r = cqhb(&args);
+        assert_eq!(r.code, 2, "{args:?}: {}", r.stderr);
+        assert!(r.stderr.contains("does not exist"), "{}", r.stderr);
+    }
+    let r = cqhb(&["convert", s(&mesh), s(&d.join("b.xyz"))]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("unknown mesh format"), "{}", r.stderr);
+    // --to names the format, whatever the extension
+    let r = cqhb(&["convert", s(&mesh), s(&d.join("b.xyz")), "--to", "obj"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let jpg = d.join("view.jpg");
+    let r = cqhb(&["render", s(&mesh), "--out", s(&jpg)]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains(".png") && !jpg.exists(), "{}", r.stderr);
+}
+
 /// `cqhb info a.off | head -1`: a reader that goes away ends the process
 /// quietly with exit 0, not with an "internal error" panic about stdout.
 #[test]
