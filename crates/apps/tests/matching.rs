@@ -439,3 +439,44 @@ fn wave_kernels_follow_pyfm_and_operators_batch_exactly() {
         assert!(max_diff(op, &single) < 1e-12 * single.norm_l2().max(1.0));
     }
 }
+
+/// The automatic matcher, given no points, on a within-class TOSCA pair and
+/// on man → gorilla: the geodesic error (heat method, ÷ √area) of its map
+/// over every ground-truth row stays at what the leaderboard reports
+/// (0.027 and 0.071 with exact geodesics).
+#[test]
+fn auto_matches_tosca_pairs_without_points() {
+    let data = cqhb_testdata::data_or_skip!();
+    let read = |set: &str, name: &str| {
+        let dir = data.join(set);
+        let m = cqhb_mesh::read_path(dir.join(format!("{name}.off")), None).unwrap();
+        let v = cqhb_mesh::corr::read_index_list(
+            dir.join(format!("corres/{name}.vts")),
+            cqhb_mesh::corr::IndexBase::One,
+            Some(m.n_vertices()),
+        )
+        .unwrap();
+        (m, v)
+    };
+    for (set, a, b, bound) in [
+        ("tosca-iso", "cat0", "cat1", 0.05),
+        ("tosca-noniso", "8_man_01", "8_gorilla_01", 0.10),
+    ] {
+        let ((m1, v1), (m2, v2)) = (read(set, a), read(set, b));
+        let truth = cqhb_mesh::corr::pairs_from_lists(&v1, &v2).unwrap();
+        let p = BasisParams::new(100);
+        let (b1, b2) = (
+            SpectralBasis::compute(&m1, &p, 0).unwrap(),
+            SpectralBasis::compute(&m2, &p, 1).unwrap(),
+        );
+        let params = MatchParams {
+            method: MatchMethod::Auto,
+            ..MatchParams::default()
+        };
+        let m = match_meshes([&m1, &m2], &b1, &b2, &[], &params).unwrap();
+        let geo = HeatGeodesics::new(&m1, &b1.laplacian, &HeatParams::default()).unwrap();
+        let errors = geodesic_errors(&geo, b1.laplacian.mass.total(), &m.p2p_21, &truth).unwrap();
+        let e = mean(&errors);
+        assert!(e < bound, "{a} → {b}: mean geodesic error {e}");
+    }
+}

@@ -410,13 +410,21 @@ pub struct MatchArgs {
     /// The shape whose vertices are matched.
     pub mesh_2: PathBuf,
     /// Correspondences `i j` (vertex i of MESH_1 ↔ vertex j of MESH_2), or
-    /// `A.vts,B.vts`, or `identity`.
+    /// `A.vts,B.vts`, or `identity`; not with --auto.
+    #[arg(long, required_unless_present = "auto", conflicts_with = "auto")]
+    pub corr: Option<String>,
+    /// No correspondences: match from intrinsic descriptors alone (wave
+    /// kernel signatures with orientation operators), then refine with the
+    /// anchored method from landmarks the map picks (docs/MATCHING.md).
     #[arg(long)]
-    pub corr: String,
+    pub auto: bool,
     /// Indices in the --corr files start at 1 (default 0).
     #[arg(long)]
     pub corr_one_based: bool,
-    /// Use only this many correspondences (farthest-point samples on MESH_1).
+    /// Use only this many correspondences (farthest-point samples on
+    /// MESH_1); with --auto, write this many well-spread correspondences of
+    /// the map found (farthest-point samples on MESH_2) to corr.txt, for
+    /// `cqhb couple --corr`.
     #[arg(long)]
     pub sample: Option<usize>,
     /// Functional-map method.

@@ -4,7 +4,8 @@
 //! Writes `p2p_21.txt` (line i: the 0-based vertex of MESH_1 matched to
 //! vertex i of MESH_2), the same as `p2p_21.npy` (int64), `fmap_12.npy` (the final functional map, float64)
 //! and `match.json` (parameters, timings, the map's off/diag ratio, and the
-//! evaluation when `--truth` is given).
+//! evaluation when `--truth` is given). With `--auto` no correspondences
+//! are given, and `--sample L` writes L of the map's (`corr.txt`).
 
 use std::time::Instant;
 
@@ -38,12 +39,21 @@ pub fn run(args: MatchArgs) -> Result<()> {
         RefineArg::Icp => Refine::Icp,
         RefineArg::Zoomout => Refine::ZoomOut,
     };
-    let anchored = matches!(args.method, MethodArg::Anchored);
+    let anchored = args.auto || matches!(args.method, MethodArg::Anchored);
+    if args.auto && !matches!(args.method, MethodArg::Anchored) {
+        return Err(input_error!(
+            "--auto with --method {:?}: the automatic matcher is its own method",
+            args.method
+        ));
+    }
     if anchored && !matches!(refine, Refine::None) {
         return Err(input_error!(
-            "--refine {:?}: the anchored method refines by itself (use --method laplacian or coupled to refine)",
+            "--refine {:?}: the anchored and automatic methods refine by themselves (use --method laplacian or coupled to refine)",
             args.refine
         ));
+    }
+    if args.auto && args.sample == Some(0) {
+        return Err(input_error!("--sample 0: no correspondences to write"));
     }
     let zoomout_k = args.zoomout_k.unwrap_or(if anchored {
         cqhb_apps::matching::AnchoredMatchParams::default()
@@ -71,14 +81,20 @@ pub fn run(args: MatchArgs) -> Result<()> {
             }
         }
     }
-    let mut pairs =
-        read_correspondences_spec(&args.corr, index_base(args.corr_one_based), [&m1, &m2])?;
-    if let Some(l) = args.sample {
-        pairs = subsample(&pairs, &m1.1, l);
-    }
-    if pairs.is_empty() {
-        return Err(input_error!("--corr {:?}: no correspondences", args.corr));
-    }
+    let pairs = match &args.corr {
+        Some(spec) => {
+            let mut pairs =
+                read_correspondences_spec(spec, index_base(args.corr_one_based), [&m1, &m2])?;
+            if let Some(l) = args.sample {
+                pairs = subsample(&pairs, &m1.1, l);
+            }
+            if pairs.is_empty() {
+                return Err(input_error!("--corr {spec:?}: no correspondences"));
+            }
+            pairs
+        }
+        None => Vec::new(),
+    };
     let truth = match &args.truth {
         Some(spec) => Some(read_pairs_spec(
             spec,
@@ -97,6 +113,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
             MethodArg::Coupled => MatchMethod::Coupled,
             MethodArg::Laplacian => MatchMethod::Laplacian,
             MethodArg::CoupledFull => MatchMethod::CoupledFull,
+            MethodArg::Anchored if args.auto => MatchMethod::Auto,
             MethodArg::Anchored => MatchMethod::Anchored,
         },
         refine,
@@ -153,6 +170,20 @@ pub fn run(args: MatchArgs) -> Result<()> {
         &staging.path().join("fmap_12.npy"),
         &cqhb_io::npy::encode_matrix(m.fmap_12.as_ref()),
     )?;
+    // --auto --sample L: well-spread pairs of the map, for `cqhb couple`
+    let spread = match args.sample.filter(|_| args.auto) {
+        Some(l) => {
+            let all: Vec<usize> = (0..m2.1.n_vertices()).collect();
+            let picked = cqhb_apps::sample::farthest_points(m2.1.positions(), &all, 0, l);
+            let pairs: Vec<[u32; 2]> = picked
+                .iter()
+                .map(|&v| [m.p2p_21[v] as u32, v as u32])
+                .collect();
+            cqhb_mesh::corr::write_pairs(staging.path().join("corr.txt"), &pairs, IndexBase::Zero)?;
+            Some(pairs.len())
+        }
+        None => None,
+    };
     let report = json!({
         "parameters": {
             "method": format!("{:?}", params.method).to_lowercase(),
@@ -161,6 +192,8 @@ pub fn run(args: MatchArgs) -> Result<()> {
             "k_prime": opts.params.k_prime(),
             "mu": opts.params.coupling.couple.mu,
             "points": pairs.len(),
+            "auto": args.auto,
+            "auto_correspondences_written": spread,
             "corr_one_based": args.corr_one_based,
             "truth_one_based": args.truth_one_based,
         },
@@ -172,6 +205,11 @@ pub fn run(args: MatchArgs) -> Result<()> {
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
         "coupling_converged": m.coupled.as_ref().map(|c| c.info.converged),
         "refinement": m.refinement.map(|r| json!({
+            "measure": if args.auto {
+                "landmark distances of the last anchored round's landmarks (picked on the map)"
+            } else {
+                "landmark distances"
+            },
             "landmark_distance_distortion_before": r.before,
             "landmark_distance_distortion_after": r.after,
             "improved": r.improved,
@@ -215,8 +253,9 @@ pub fn run(args: MatchArgs) -> Result<()> {
     Ok(())
 }
 
-/// `p2p_21.txt`, `p2p_21.npy`, `fmap_12.npy`, then `match.json`.
+/// `p2p_21.txt`, `p2p_21.npy`, `fmap_12.npy` (and `corr.txt` with --auto
+/// --sample), then `match.json`.
 const LAYOUT: Layout = Layout {
     manifests: &["match.json"],
-    files: &["p2p_21.txt", "p2p_21.npy", "fmap_12.npy"],
+    files: &["p2p_21.txt", "p2p_21.npy", "fmap_12.npy", "corr.txt"],
 };

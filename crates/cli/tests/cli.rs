@@ -745,3 +745,90 @@ fn fifos_and_devices_are_refused_as_inputs() {
     assert_eq!(code, 0, "{err}");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `match --auto`: no correspondences given; `--sample L` writes L of the
+/// map's as a `--corr` file; `--auto` with `--corr` or another method is a
+/// usage error.
+#[test]
+fn match_auto_needs_no_points_and_writes_its_own() {
+    let d = tmp_dir("match-auto");
+    let (a, b) = (d.join("a.off"), d.join("b.off"));
+    assert_eq!(
+        cqhb(&["generate", "ellipsoid", "--level", "3", s(&a)]).code,
+        0
+    );
+    assert_eq!(
+        cqhb(&[
+            "generate",
+            "ellipsoid",
+            "--level",
+            "3",
+            "--axes",
+            "1,0.7,0.5",
+            s(&b)
+        ])
+        .code,
+        0
+    );
+    let out = d.join("m");
+    let r = cqhb(&[
+        "match",
+        s(&a),
+        s(&b),
+        "--auto",
+        "--sample",
+        "7",
+        "--out",
+        s(&out),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let corr = std::fs::read_to_string(out.join("corr.txt")).unwrap();
+    let rows: Vec<&str> = corr.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(rows.len(), 7, "{corr}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("match.json")).unwrap()).unwrap();
+    assert_eq!(j["parameters"]["method"], "auto");
+    assert_eq!(j["parameters"]["auto_correspondences_written"], 7);
+    // the written pairs couple the two meshes
+    let c = d.join("c");
+    let corr_path = out.join("corr.txt");
+    let r = cqhb(&[
+        "couple",
+        s(&a),
+        s(&b),
+        "--corr",
+        s(&corr_path),
+        "--k",
+        "6",
+        "--k-prime",
+        "12",
+        "--out",
+        s(&c),
+    ]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    for bad in [
+        vec![
+            "match",
+            s(&a),
+            s(&b),
+            "--auto",
+            "--corr",
+            "identity",
+            "--out",
+            s(&out),
+        ],
+        vec![
+            "match",
+            s(&a),
+            s(&b),
+            "--auto",
+            "--method",
+            "coupled",
+            "--out",
+            s(&out),
+        ],
+        vec!["match", s(&a), s(&b), "--out", s(&out)],
+    ] {
+        assert_eq!(cqhb(&bad).code, 2, "{bad:?}");
+    }
+}

@@ -63,13 +63,17 @@ pub fn run(m: &Method, input: &Input<'_>) -> Result<Vec<usize>> {
                 "tf" => a.distance_time_factor = v,
                 "sshare" => a.signature_share = v,
                 "oshare" => a.orientation_share = v,
+                "aoshare" => p.auto.orientation_share = v,
+                "rounds" => p.auto.rounds = v as usize,
+                "nl" => p.auto.landmarks = v as usize,
+                "ext" => p.auto.extremities = v as usize,
                 other => anyhow::bail!("{name}: unknown parameter {other:?}"),
             }
         }
     }
     // the anchored matcher gets exactly the eigenpairs of its final map
     let k_prime = match m.method {
-        MatchMethod::Anchored => p.anchored.zoomout.k_final,
+        MatchMethod::Anchored | MatchMethod::Auto => p.anchored.zoomout.k_final,
         _ => m.k_prime,
     };
     anyhow::ensure!(
@@ -91,6 +95,13 @@ pub const METHODS: &[Method] = &[
         about: "`cqhb match`'s default (`cqhb_apps::matching`, `MatchMethod::Anchored`): WKS + landmark WKS functional map at unit area (k = 20, descriptor commutativity, resolvent Laplacian mask), then ZoomOut 20 → 100 (step 5) with the geodesic distances from the landmarks, the wave kernel signatures (at the distances' spread) and the orientations of pairs of distances (at twice it) appended to the embedding, the landmarks as hard constraints, and each fit weighing the landmarks, the sampled matches and the descriptors' preservation alike; no coupled bases",
         k_prime: K_PRIME,
         method: MatchMethod::Anchored,
+        refine: Refine::None,
+    },
+    Method {
+        name: "auto",
+        about: "no landmarks (`MatchMethod::Auto`, `cqhb match --auto`): two seeds — a WKS functional map at unit area (k = 20) with the commutativity of multiplication and orientation operators (Ren et al. 2018) and its images of 10 spread vertices; the assignment of 6 geodesic extremities per shape that best preserves their distances, left and right by orientation — each refined by two rounds of `anchored`, the extremities' map kept when it keeps left and right and distorts the spread vertices' distances by less than ¾ as much; the ground-truth rows are not used",
+        k_prime: K_PRIME,
+        method: MatchMethod::Auto,
         refine: Refine::None,
     },
     Method {
@@ -131,12 +142,12 @@ pub fn find(name: &str) -> Option<&'static Method> {
         return Some(m);
     }
     let (base, _) = name.split_once(':')?;
-    let m = METHODS
-        .iter()
-        .find(|m| m.name == base && m.method == MatchMethod::Anchored)?;
+    let m = METHODS.iter().find(|m| {
+        m.name == base && matches!(m.method, MatchMethod::Anchored | MatchMethod::Auto)
+    })?;
     Some(Box::leak(Box::new(Method {
         name: Box::leak(name.to_string().into_boxed_str()),
-        about: "`anchored` with the parameters of its name",
+        about: "`anchored` or `auto` with the parameters of its name",
         ..*m
     })))
 }

@@ -503,6 +503,26 @@ fn verdict(rows: &[Row], best: &std::collections::HashMap<String, f64>) -> Strin
             s.summary.mean
         );
     }
+    // the matcher that is given no points
+    if let Some(auto) = rows.iter().find(|r| r.name == "auto") {
+        let part = |set| {
+            set_stats(auto, set).map_or("—".to_string(), |s| {
+                format!(
+                    "{:.4} (median {:.4}, gross {:.2} %)",
+                    s.summary.mean,
+                    s.summary.median,
+                    100.0 * s.summary.gross
+                )
+            })
+        };
+        let _ = writeln!(
+            out,
+            "\nWith no points at all (`cqhb match --auto`), `auto` reaches {} on the non-isometric pairs, {} within class and {} held out; the ground-truth rows only score it.\n",
+            part(Set::NonIsometric),
+            part(Set::Isometric),
+            part(Set::HeldOut)
+        );
+    }
     // a blank line before the next section when the paragraph above is absent
     if !out.ends_with("\n\n") {
         out.push('\n');

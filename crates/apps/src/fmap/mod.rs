@@ -15,12 +15,14 @@
 
 mod anchored;
 mod from_p2p;
+mod orientation;
 mod p2p;
 mod refine;
 mod solve;
 
 pub use anchored::{AnchoredParams, anchored_zoomout};
 pub use from_p2p::fmap_from_p2p;
+pub use orientation::orientation_operators;
 pub use p2p::{FixedBlock, nearest_neighbors, nearest_neighbors_with, p2p_from_fmap};
 pub use refine::{IcpParams, ZoomOutParams, icp_refine, zoomout};
 pub use solve::{

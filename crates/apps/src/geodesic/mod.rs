@@ -4,10 +4,11 @@
 
 mod heat;
 mod orientation;
-mod vec3;
+pub(crate) mod vec3;
 
 pub use heat::{HeatGeodesics, HeatParams};
 pub use orientation::distance_orientation;
+pub(crate) use orientation::outward_sign;
 
 use crate::error::AppsError;
 

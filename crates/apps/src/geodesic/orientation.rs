@@ -48,28 +48,7 @@ pub fn distance_orientation(
         });
     }
     let p = mesh.positions();
-    let centroid = p.iter().fold([0.0; 3], |s, x| {
-        [
-            s[0] + x[0] / n as f64,
-            s[1] + x[1] / n as f64,
-            s[2] + x[2] / n as f64,
-        ]
-    });
-    let volume: f64 = mesh
-        .triangles()
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| sub(p[i as usize], centroid));
-            dot(a, cross(b, c))
-        })
-        .sum();
-    // flat or open surfaces enclose (nearly) no volume: their winding is
-    // kept as given rather than decided by round-off
-    let sign = if volume < -1e-9 * mesh.total_area().powf(1.5) {
-        -1.0
-    } else {
-        1.0
-    };
+    let sign = outward_sign(mesh);
     let mut out = Mat::<f64>::zeros(n, pairs.len());
     let mut weight = vec![0.0; n];
     let mut grads = vec![[0.0; 3]; l];
@@ -123,6 +102,31 @@ pub fn distance_orientation(
         }
     }
     Ok(out)
+}
+
+/// $+1$ or $-1$: the factor that turns each face's winding normal outward.
+/// The winding is flipped when the signed volume it encloses, about the
+/// centroid, is clearly negative; a flat or open surface enclosing no
+/// volume keeps its winding (rather than one decided by round-off).
+pub(crate) fn outward_sign(mesh: &cqhb_mesh::TriMesh) -> f64 {
+    let p = mesh.positions();
+    let n = p.len().max(1) as f64;
+    let centroid = p.iter().fold([0.0; 3], |s, x| {
+        [s[0] + x[0] / n, s[1] + x[1] / n, s[2] + x[2] / n]
+    });
+    let volume: f64 = mesh
+        .triangles()
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| sub(p[i as usize], centroid));
+            dot(a, cross(b, c))
+        })
+        .sum();
+    if volume < -1e-9 * mesh.total_area().powf(1.5) {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 #[cfg(test)]

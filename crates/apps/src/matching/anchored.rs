@@ -134,21 +134,21 @@ impl Default for AnchoredMatchParams {
 /// and $(D/A)\,\Phi\sqrt A$ (its rows weighted by the mass, for
 /// projections: the coefficients of $f$ in the first $k$ functions are
 /// $\Phi_k^\top (D/A) f$).
-struct UnitArea {
-    phi: Mat<f64>,
+pub(super) struct UnitArea {
+    pub(super) phi: Mat<f64>,
     mass_phi: Mat<f64>,
-    evals: Vec<f64>,
-    mass: Vec<f64>,
+    pub(super) evals: Vec<f64>,
+    pub(super) mass: Vec<f64>,
 }
 
 impl UnitArea {
     /// Coefficients of the columns of `f` in the first `k` functions.
-    fn project(&self, k: usize, f: &Mat<f64>) -> Mat<f64> {
+    pub(super) fn project(&self, k: usize, f: &Mat<f64>) -> Mat<f64> {
         self.mass_phi.as_ref().subcols(0, k).transpose() * f.as_ref()
     }
 }
 
-fn unit_area(b: &SpectralBasis) -> UnitArea {
+pub(super) fn unit_area(b: &SpectralBasis) -> UnitArea {
     let a = b.laplacian.mass.total();
     let s = a.sqrt();
     let mass: Vec<f64> = b.laplacian.mass.lumped().iter().map(|m| m / a).collect();
@@ -171,7 +171,11 @@ fn unit_area(b: &SpectralBasis) -> UnitArea {
 
 /// Wave kernel signatures and landmark wave kernels, each column of unit
 /// $D/A$-norm, and the number of signature columns (the first ones).
-fn descriptors(s: &UnitArea, landmarks: &[usize], p: &AnchoredMatchParams) -> (Mat<f64>, usize) {
+pub(super) fn descriptors(
+    s: &UnitArea,
+    landmarks: &[usize],
+    p: &AnchoredMatchParams,
+) -> (Mat<f64>, usize) {
     let (e, sigma) = wave_energies(&s.evals, p.energies);
     let e: Vec<f64> = e.into_iter().step_by(p.descriptor_step.max(1)).collect();
     let mut f = wave_descriptors(&s.evals, s.phi.as_ref(), landmarks, &e, sigma);
@@ -340,7 +344,7 @@ impl Shape {
 }
 
 /// `[f(0), f(1)]`, `f(1)` on a second thread (a panic there resumes here).
-fn on_both<T: Send>(f: impl Fn(usize) -> T + Sync) -> [T; 2] {
+pub(super) fn on_both<T: Send>(f: impl Fn(usize) -> T + Sync) -> [T; 2] {
     std::thread::scope(|scope| {
         let second = scope.spawn(|| f(1));
         let first = f(0);

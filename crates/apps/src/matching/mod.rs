@@ -5,8 +5,10 @@
 //! recovery and refinement.
 
 pub mod anchored;
+pub mod auto;
 
 pub use anchored::AnchoredMatchParams;
+pub use auto::AutoMatchParams;
 
 use std::time::Instant;
 
@@ -33,6 +35,11 @@ pub enum MatchMethod {
     /// [`match_meshes`].
     #[default]
     Anchored,
+    /// No given points ([`auto`]): a wave-kernel functional map whose
+    /// orientation is fixed by orientation operators, then the anchored
+    /// matcher from landmarks picked on that map. Needs the meshes:
+    /// [`match_meshes`]; the correspondences passed are ignored.
+    Auto,
     /// The paper's: couple the bases with the correspondences, then eq. 19
     /// (diagonal $C$) in the coupled bases.
     Coupled,
@@ -100,6 +107,9 @@ pub struct MatchParams {
     /// The anchored matcher's parameters (its $k_{\text{final}}$ needs that
     /// many eigenpairs).
     pub anchored: AnchoredMatchParams,
+    /// The automatic matcher's parameters (its rounds use
+    /// [`Self::anchored`]).
+    pub auto: AutoMatchParams,
 }
 
 impl Default for MatchParams {
@@ -122,6 +132,7 @@ impl Default for MatchParams {
             recouple_rounds: 0,
             recouple_points: 50,
             anchored: AnchoredMatchParams::default(),
+            auto: AutoMatchParams::default(),
         }
     }
 }
@@ -227,23 +238,36 @@ pub fn match_meshes(
     pairs: &[[u32; 2]],
     params: &MatchParams,
 ) -> Result<Match, AppsError> {
-    if params.method != MatchMethod::Anchored {
+    if !matches!(params.method, MatchMethod::Anchored | MatchMethod::Auto) {
         return match_shapes(b1, b2, pairs, params);
     }
-    check_inputs(b1, b2, pairs, params.k)?;
+    if params.method == MatchMethod::Auto {
+        // no correspondences: only k and the bases to check
+        check_inputs(b1, b2, &[[0, 0]], params.k)?;
+    } else {
+        check_inputs(b1, b2, pairs, params.k)?;
+    }
     if params.refine != Refine::None {
         return Err(AppsError::InvalidParameter {
             name: "refine",
-            reason: "the anchored method refines by itself; use Refine::None".into(),
+            reason: "the anchored and automatic methods refine by themselves; use Refine::None"
+                .into(),
         });
     }
     let t = Instant::now();
-    let (initial, fmap_12, p2p_21, check) =
-        anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
+    let (initial, fmap_12, p2p_21, check) = if params.method == MatchMethod::Auto {
+        let (c0, c, p2p, check) =
+            auto::auto_match(meshes, [b1, b2], params.k, &params.auto, &params.anchored)?;
+        (c0, c, p2p, check)
+    } else {
+        let (c0, c, p2p, check) =
+            anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
+        (c0, c, p2p, Some(check))
+    };
     Ok(Match {
         p2p_21,
         fmap_12,
-        refinement: Some(check),
+        refinement: check,
         initial_fmap_12: initial,
         coupled: None,
         icp_iterations: 0,
@@ -319,10 +343,10 @@ pub fn match_shapes(
 ) -> Result<Match, AppsError> {
     let k = params.k;
     check_inputs(b1, b2, pairs, k)?;
-    if params.method == MatchMethod::Anchored {
+    if matches!(params.method, MatchMethod::Anchored | MatchMethod::Auto) {
         return Err(AppsError::InvalidParameter {
             name: "method",
-            reason: "the anchored method needs the meshes: use match_meshes".into(),
+            reason: "the anchored and automatic methods need the meshes: use match_meshes".into(),
         });
     }
     let all_times = hks_default_times(b1.values(), params.landmark_scales + 2);
@@ -350,7 +374,7 @@ pub fn match_shapes(
                     true,
                 )?)
             }
-            MatchMethod::Laplacian | MatchMethod::Anchored => None,
+            MatchMethod::Laplacian | MatchMethod::Anchored | MatchMethod::Auto => None,
         };
         couple_seconds += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
@@ -362,7 +386,10 @@ pub fn match_shapes(
         let (b, f2) = landmark_coefficients(b2, phi_2, &p2, times);
         let c = match params.method {
             MatchMethod::Coupled => solve_diagonal_fmap(a.as_ref(), b.as_ref())?,
-            MatchMethod::Laplacian | MatchMethod::CoupledFull | MatchMethod::Anchored => {
+            MatchMethod::Laplacian
+            | MatchMethod::CoupledFull
+            | MatchMethod::Anchored
+            | MatchMethod::Auto => {
                 let ops = if params.fmap.descriptor_commutativity > 0.0 {
                     let (m1, m2) = (b1.laplacian.mass.lumped(), b2.laplacian.mass.lumped());
                     (0..f1.ncols())

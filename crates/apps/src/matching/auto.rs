@@ -1,0 +1,454 @@
+//! Correspondence with no given points ([`MatchMethod::Auto`](super::MatchMethod)):
+//! two guesses of a few landmarks, each refined by the anchored matcher,
+//! and a judge between the two maps.
+//!
+//! 1. **Descriptor seed.** Both shapes at unit area; wave kernel signatures
+//!    (pyFM's `n_descr` / `subsample_step`), each of unit $D/A$-norm;
+//!    `fmap_12` ($k\times k$) by eq. 18 with Laplacian commutativity (the
+//!    resolvent mask) and the commutativity with two operators of each
+//!    descriptor: multiplication, and orientation
+//!    ([`crate::fmap::orientation_operators`], Ren et al. 2018) at
+//!    [`AutoMatchParams::orientation_share`] of the term. Its landmarks:
+//!    [`AutoMatchParams::landmarks`] farthest-point vertices of shape 2 and
+//!    their images.
+//! 2. **Extremity seed.** [`AutoMatchParams::extremities`] geodesic
+//!    farthest points per shape (head, limb tips, tail), assigned by the
+//!    permutation that best preserves their geodesic distances; among the
+//!    assignments within 10 % of the least distortion (a mirror image
+//!    distorts nothing) the one whose orientations of pairs of distances
+//!    at the other extremities agree best.
+//! 3. Each seed: [`AutoMatchParams::rounds`] of the anchored matcher
+//!    ([`super::anchored`]), each later round from the landmarks of the
+//!    map of the round before.
+//! 4. **Judge.** The extremity seed's map replaces the descriptor seed's
+//!    when it keeps left and right (positive orientation agreement at 10
+//!    spread points) and distorts their geodesic distances by less than
+//!    three quarters as much.
+//!
+//! Why two seeds: on near-isometric pairs the descriptor map is right (and
+//! the orientation operators keep it off the mirror image), but between
+//! shapes that differ (a man and a gorilla) signatures of extremities look
+//! alike and the map can turn head to feet; the extremities' distances
+//! rule that out but leave the turns about the body's long axis that the
+//! descriptors settle. The judge's margin favours the descriptor seed
+//! because distances cannot see such a turn.
+
+use faer::Mat;
+
+use super::anchored::{AnchoredMatchParams, descriptors, on_both, unit_area};
+use crate::error::AppsError;
+use crate::fmap::{
+    FmapParams, multiplication_operators, orientation_operators, p2p_from_fmap, solve_fmap,
+};
+use crate::geodesic::{HeatGeodesics, HeatParams, distance_orientation};
+use crate::pipeline::basis::SpectralBasis;
+
+/// How much less the extremity seed's map must distort distances than the
+/// descriptor map's to replace it: a quarter.
+const EXTREMITY_MARGIN: f64 = 0.75;
+
+/// Assignments of extremities whose distortion is within this factor of
+/// the least are taken as equally plausible (a tenth: a reflection
+/// distorts no distance, so the mirror image of the best is within it).
+const EXTREMITY_TOLERANCE: f64 = 1.1;
+
+/// Parameters of the automatic matcher. Its descriptors are the anchored
+/// matcher's signatures ([`AnchoredMatchParams::energies`],
+/// [`AnchoredMatchParams::descriptor_step`]), without the landmark kernels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoMatchParams {
+    /// Eq. 18's weights. Default: Laplacian commutativity $10^{-3}$ with the
+    /// resolvent mask ($\gamma = 0.5$), operator commutativity 1.
+    pub fmap: FmapParams,
+    /// The orientation operators' share of the operator-commutativity term
+    /// (their squared norms summed, against the multiplication operators').
+    /// Default 1: the only evidence of orientation weighs as much as the
+    /// multiplication operators. 0 leaves them out.
+    pub orientation_share: f64,
+    /// Landmarks picked from the map for the anchored matcher. Default 10
+    /// (the number the anchored matcher's defaults were chosen with).
+    pub landmarks: usize,
+    /// Rounds of the anchored matcher per seed. Default 2 (the second
+    /// from the first's map: it moves the extremity seed's 6 landmarks to
+    /// 10 spread ones). 0 returns the descriptor map's nearest neighbours.
+    pub rounds: usize,
+    /// Extremities per shape for the second seed. Default 6: a head, four
+    /// limbs and a tail. Below 3: no second seed.
+    pub extremities: usize,
+}
+
+impl Default for AutoMatchParams {
+    fn default() -> Self {
+        Self {
+            fmap: FmapParams {
+                laplacian_commutativity: 1e-3,
+                descriptor_commutativity: 1.0,
+                resolvent_gamma: Some(0.5),
+            },
+            orientation_share: 1.0,
+            landmarks: 10,
+            rounds: 2,
+            extremities: 6,
+        }
+    }
+}
+
+/// What [`auto_match`] returns: the landmark-free $k\times k$ `fmap_12`,
+/// the final `fmap_12`, `p2p_21` and the last round's refinement check
+/// (none without rounds).
+pub(super) type Auto = (
+    Mat<f64>,
+    Mat<f64>,
+    Vec<usize>,
+    Option<super::RefinementCheck>,
+);
+
+/// The landmark-free map of step 2 in the unit-area bases, and its
+/// `p2p_21`.
+fn landmark_free_fmap(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    k: usize,
+    p: &AutoMatchParams,
+    a: &AnchoredMatchParams,
+) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
+    let [s1, s2] = on_both(|i| -> Result<_, AppsError> {
+        let unit = unit_area(bases[i]);
+        let (f, _) = descriptors(&unit, &[], a);
+        let phi = unit.phi.as_ref().subcols(0, k);
+        let coefs = unit.project(k, &f);
+        let mult = multiplication_operators(phi, &unit.mass, f.as_ref());
+        let orient = if p.orientation_share > 0.0 {
+            orientation_operators(meshes[i], phi, f.as_ref())?
+        } else {
+            Vec::new()
+        };
+        Ok((unit, coefs, mult, orient))
+    });
+    let ((u1, a1, m1, o1), (u2, a2, m2, o2)) = (s1?, s2?);
+    let norm2 = |ops: &[Mat<f64>]| ops.iter().map(|o| o.squared_norm_l2()).sum::<f64>();
+    let mut ops: Vec<(Mat<f64>, Mat<f64>)> = m1.into_iter().zip(m2).collect();
+    let (nm, no) = (
+        ops.iter().map(|(_, y)| y.squared_norm_l2()).sum::<f64>(),
+        norm2(&o2),
+    );
+    if p.orientation_share > 0.0 && no > 0.0 {
+        // scaled so that Σ‖O₂‖² is `orientation_share` × Σ‖M₂‖²
+        let s = (p.orientation_share * nm / no).sqrt();
+        ops.extend(
+            o1.into_iter()
+                .zip(o2)
+                .map(|(x, y)| (x * faer::Scale(s), y * faer::Scale(s))),
+        );
+    }
+    let c = solve_fmap(
+        a1.as_ref(),
+        a2.as_ref(),
+        &u1.evals[..k],
+        &u2.evals[..k],
+        &ops,
+        &p.fmap,
+    )?;
+    let p2p = p2p_from_fmap(
+        c.as_ref(),
+        u1.phi.as_ref().subcols(0, k),
+        u2.phi.as_ref().subcols(0, k),
+    );
+    Ok((c, p2p))
+}
+
+/// The automatic matcher on two shapes with their meshes, `k` the initial
+/// map's size, `a` the anchored matcher's parameters for its rounds.
+pub(super) fn auto_match(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    k: usize,
+    p: &AutoMatchParams,
+    a: &AnchoredMatchParams,
+) -> Result<Auto, AppsError> {
+    if p.landmarks == 0 && p.rounds > 0 {
+        return Err(AppsError::InvalidParameter {
+            name: "auto.landmarks",
+            reason: "0: the anchored rounds need at least one landmark".into(),
+        });
+    }
+    let (c0, p2p0) = landmark_free_fmap(meshes, bases, k, p, a)?;
+    let all: Vec<usize> = (0..meshes[1].n_vertices()).collect();
+    let spread = crate::sample::farthest_points(meshes[1].positions(), &all, 0, p.landmarks);
+    let pick = |p2p: &[usize]| -> Vec<[u32; 2]> {
+        spread.iter().map(|&v| [p2p[v] as u32, v as u32]).collect()
+    };
+    // each seed (the map's landmarks; the matched extremities) runs its
+    // rounds; the extremities' map replaces the first only when it
+    // distorts the spread points' distances clearly less
+    // (EXTREMITY_MARGIN): distances cannot tell a map from its mirror
+    // image, and the first seed's orientation is the better founded
+    let mut seeds = vec![pick(&p2p0)];
+    if p.extremities >= 3 && p.rounds > 0 {
+        seeds.push(matched_extremities(
+            meshes,
+            bases,
+            p.extremities,
+            a.distance_time_factor,
+        )?);
+    }
+    let judge = if seeds.len() > 1 {
+        Some(Distortion::new(
+            meshes,
+            bases,
+            &spread,
+            a.distance_time_factor,
+        )?)
+    } else {
+        None
+    };
+    let mut best: Option<((f64, f64), Auto)> = None;
+    for seed in seeds {
+        let (mut c, mut p2p, mut check) = (c0.clone(), p2p0.clone(), None);
+        for round in 0..p.rounds {
+            let landmarks = if round == 0 { seed.clone() } else { pick(&p2p) };
+            let (_, fmap, map, round_check) =
+                super::anchored::anchored_match(meshes, bases, &landmarks, k, a)?;
+            (c, p2p, check) = (fmap, map, Some(round_check));
+        }
+        let score = match &judge {
+            Some(j) => j.of(&p2p)?,
+            None => (0.0, 0.0),
+        };
+        let better = match &best {
+            None => true,
+            // not a mirror image, and clearly less distorting
+            Some(((dist, _), _)) => score.1 > 0.0 && score.0 < EXTREMITY_MARGIN * dist,
+        };
+        if better {
+            best = Some((score, (c0.clone(), c, p2p, check)));
+        }
+    }
+    Ok(best.expect("at least one seed").1)
+}
+
+/// The metric distortion of a map at well-spread points $v_a$ of shape 2,
+/// $\sum_{a<b}|d_1(m(v_a), m(v_b)) - d_2(v_a, v_b)| / \sum_{a<b} d_2(v_a, v_b)$
+/// (geodesic distances ÷ √area, heat method), and its orientation
+/// agreement: the mean of $o^2_{ab}(v_c)\,o^1_{ab}(m(v_c))$ over triples,
+/// $o_{ab}$ the orientation of the distances from $v_a$, $v_b$
+/// ([`distance_orientation`]), positive for a map that keeps left and
+/// right and negative for a mirror image. A map that swaps parts (head
+/// and feet) distorts the distances; the judge between seeds.
+struct Distortion {
+    mesh_1: cqhb_mesh::TriMesh,
+    geo_1: HeatGeodesics,
+    scale_1: f64,
+    spread: Vec<usize>,
+    /// $d_2(v_a, v_b)$ ÷ √area, column $a$.
+    d_2: Vec<Vec<f64>>,
+    /// The pairs $(a, b)$, $a < b$, and $o^2_{ab}(v_c)$ (pair, c).
+    pairs: Vec<[usize; 2]>,
+    o_2: Vec<Vec<f64>>,
+}
+
+impl Distortion {
+    fn new(
+        meshes: [&cqhb_mesh::TriMesh; 2],
+        bases: [&SpectralBasis; 2],
+        spread: &[usize],
+        time_factor: f64,
+    ) -> Result<Self, AppsError> {
+        let hp = HeatParams {
+            time_factor,
+            ..HeatParams::default()
+        };
+        let [g1, g2] = on_both(|i| HeatGeodesics::new(meshes[i], &bases[i].laplacian, &hp));
+        let (geo_1, geo_2) = (g1?, g2?);
+        let s2 = 1.0 / bases[1].laplacian.mass.total().sqrt();
+        let d = geo_2.distances(spread)?;
+        let d_2 = (0..spread.len())
+            .map(|a| spread.iter().map(|&v| s2 * d[(v, a)]).collect())
+            .collect();
+        let l = spread.len();
+        let pairs: Vec<[usize; 2]> = (0..l)
+            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
+            .collect();
+        let o = distance_orientation(meshes[1], finite(d).as_ref(), &pairs)?;
+        let o_2 = (0..pairs.len())
+            .map(|q| spread.iter().map(|&v| o[(v, q)]).collect())
+            .collect();
+        Ok(Self {
+            mesh_1: meshes[0].clone(),
+            geo_1,
+            scale_1: 1.0 / bases[0].laplacian.mass.total().sqrt(),
+            spread: spread.to_vec(),
+            d_2,
+            pairs,
+            o_2,
+        })
+    }
+
+    /// (distortion, orientation agreement) of `p2p_21`.
+    fn of(&self, p2p_21: &[usize]) -> Result<(f64, f64), AppsError> {
+        let images: Vec<usize> = self.spread.iter().map(|&v| p2p_21[v]).collect();
+        let d = finite(self.geo_1.distances(&images)?);
+        let (mut err, mut total) = (0.0, 0.0);
+        for a in 0..images.len() {
+            for b in a + 1..images.len() {
+                err += (self.scale_1 * d[(images[b], a)] - self.d_2[a][b]).abs();
+                total += self.d_2[a][b];
+            }
+        }
+        let o_1 = distance_orientation(&self.mesh_1, d.as_ref(), &self.pairs)?;
+        let (mut agree, mut count) = (0.0, 0usize);
+        for (q, &[a, b]) in self.pairs.iter().enumerate() {
+            for (c, &v) in images.iter().enumerate() {
+                if c != a && c != b {
+                    agree += self.o_2[q][c] * o_1[(v, q)];
+                    count += 1;
+                }
+            }
+        }
+        Ok((
+            err / total.max(f64::MIN_POSITIVE),
+            agree / count.max(1) as f64,
+        ))
+    }
+}
+
+/// `d` with unreachable (infinite) distances set to 0.
+fn finite(mut d: Mat<f64>) -> Mat<f64> {
+    for j in 0..d.ncols() {
+        for x in d.col_as_slice_mut(j) {
+            if !x.is_finite() {
+                *x = 0.0;
+            }
+        }
+    }
+    d
+}
+
+/// `count` geodesic farthest points of a shape (the first the farthest from
+/// vertex 0) and the distances from them ÷ √area ($n\times$ count).
+fn extremities(
+    mesh: &cqhb_mesh::TriMesh,
+    basis: &SpectralBasis,
+    count: usize,
+    time_factor: f64,
+) -> Result<(Vec<usize>, Mat<f64>), AppsError> {
+    let hp = HeatParams {
+        time_factor,
+        ..HeatParams::default()
+    };
+    let geo = HeatGeodesics::new(mesh, &basis.laplacian, &hp)?;
+    let argmax = |d: &[f64]| {
+        d.iter()
+            .enumerate()
+            .filter(|(_, x)| x.is_finite())
+            .fold(
+                (0, f64::NEG_INFINITY),
+                |b, (i, &x)| if x > b.1 { (i, x) } else { b },
+            )
+            .0
+    };
+    let d0 = geo.distances(&[0])?;
+    let mut points = vec![argmax(d0.col_as_slice(0))];
+    let mut nearest: Vec<f64> = geo.distances(&points)?.col_as_slice(0).to_vec();
+    while points.len() < count {
+        let next = argmax(&nearest);
+        if points.contains(&next) {
+            break;
+        }
+        points.push(next);
+        let d = geo.distances(&[next])?;
+        for (m, x) in nearest.iter_mut().zip(d.col_as_slice(0)) {
+            *m = m.min(*x);
+        }
+    }
+    let mut d = geo.distances(&points)?;
+    let s = 1.0 / basis.laplacian.mass.total().sqrt();
+    for j in 0..d.ncols() {
+        for x in d.col_as_slice_mut(j) {
+            *x = if x.is_finite() { *x * s } else { 0.0 };
+        }
+    }
+    Ok((points, d))
+}
+
+/// The extremities of the two shapes and the assignment between them that
+/// best preserves their geodesic distances (every permutation), left and
+/// right told apart by the orientation of pairs of distances at the other
+/// extremities: `[vertex of 1, vertex of 2]` pairs.
+fn matched_extremities(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    count: usize,
+    time_factor: f64,
+) -> Result<Vec<[u32; 2]>, AppsError> {
+    let [e1, e2] = on_both(|i| -> Result<_, AppsError> {
+        let (points, d) = extremities(meshes[i], bases[i], count, time_factor)?;
+        let l = points.len();
+        let pairs: Vec<[usize; 2]> = (0..l)
+            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
+            .collect();
+        let o = distance_orientation(meshes[i], d.as_ref(), &pairs)?;
+        Ok((points, d, pairs, o))
+    });
+    let ((p1, d1, pairs1, o1), (p2, d2, pairs2, o2)) = (e1?, e2?);
+    let l = p1.len().min(p2.len());
+    // o_ab at vertex v, for any order of a, b (o_ba = −o_ab)
+    let orient = |o: &Mat<f64>, pairs: &[[usize; 2]], a: usize, b: usize, v: usize| {
+        let (lo, hi, s) = if a < b { (a, b, 1.0) } else { (b, a, -1.0) };
+        let q = pairs
+            .iter()
+            .position(|p| *p == [lo, hi])
+            .expect("every pair of extremities is listed");
+        s * o[(v, q)]
+    };
+    let mean2: f64 = (0..l)
+        .flat_map(|a| (0..l).map(move |b| (a, b)))
+        .filter(|(a, b)| a < b)
+        .map(|(a, b)| d2[(p2[b], a)])
+        .sum::<f64>()
+        .max(f64::MIN_POSITIVE);
+    // (distortion, orientation agreement, assignment of 2's extremities)
+    let mut scored: Vec<(f64, f64, Vec<usize>)> = Vec::new();
+    let mut perm: Vec<usize> = (0..p1.len()).collect();
+    permutations(&mut perm, 0, &mut |pi| {
+        let pi = &pi[..l];
+        let mut dist = 0.0;
+        let mut agree = 0.0;
+        for a in 0..l {
+            for b in a + 1..l {
+                dist += (d2[(p2[b], a)] - d1[(p1[pi[b]], pi[a])]).abs();
+                for c in (0..l).filter(|&c| c != a && c != b) {
+                    agree += orient(&o2, &pairs2, a, b, p2[c])
+                        * orient(&o1, &pairs1, pi[a], pi[b], p1[pi[c]]);
+                }
+            }
+        }
+        scored.push((dist / mean2, agree, pi.to_vec()));
+    });
+    let best = scored.iter().map(|s| s.0).fold(f64::INFINITY, f64::min);
+    // among the assignments within EXTREMITY_TOLERANCE of the least
+    // distortion (a reflection distorts no distance), the best-oriented one
+    let (_, _, pi) = scored
+        .into_iter()
+        .filter(|s| s.0 <= EXTREMITY_TOLERANCE * best)
+        .fold(None::<(f64, f64, Vec<usize>)>, |b, s| match b {
+            Some(b) if b.1 >= s.1 => Some(b),
+            _ => Some(s),
+        })
+        .expect("at least one assignment");
+    Ok((0..l).map(|a| [p1[pi[a]] as u32, p2[a] as u32]).collect())
+}
+
+/// Calls `f` with every permutation of `v[k..]` (Heap-free recursion by
+/// swaps; `v` is restored).
+fn permutations(v: &mut Vec<usize>, k: usize, f: &mut dyn FnMut(&[usize])) {
+    if k == v.len() {
+        f(v);
+        return;
+    }
+    for i in k..v.len() {
+        v.swap(k, i);
+        permutations(v, k + 1, f);
+        v.swap(k, i);
+    }
+}
