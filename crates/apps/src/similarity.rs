@@ -84,6 +84,103 @@ pub fn dissimilarity_matrix_with_progress(
             });
         }
     }
+    let corr_of = |i: usize, j: usize| -> Result<Vec<[u32; 2]>, AppsError> {
+        Ok(rows
+            .iter()
+            .map(|&r| [landmarks[i][r], landmarks[j][r]])
+            .collect())
+    };
+    over_pairs(bases, &corr_of, params, progress)
+}
+
+/// The collection's matrix with each pair's correspondences from the
+/// automatic matcher ([`MatchMethod::Auto`](crate::matching::MatchMethod)):
+/// no points are given. For the pair $(i, j)$, $j$ is matched onto $i$ and
+/// `points` farthest-point vertices of shape $j$ with their images couple
+/// the first `coupling_k_prime` eigenpairs of each basis. `bases` must hold
+/// the matcher's eigenpairs ([`AnchoredMatchParams`](crate::matching::AnchoredMatchParams)'s
+/// `k_final`) and `meshes` be theirs.
+///
+/// # Errors
+/// As [`dissimilarity_matrix`], and the matcher's errors.
+pub fn auto_dissimilarity_matrix_with_progress(
+    meshes: &[&cqhb_mesh::TriMesh],
+    bases: &[&SpectralBasis],
+    auto: &AutoSimilarity,
+    params: &SimilarityParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    if meshes.len() != bases.len() || auto.points == 0 {
+        return Err(AppsError::InvalidParameter {
+            name: "auto similarity",
+            reason: format!(
+                "{} meshes, {} bases, {} points per pair",
+                meshes.len(),
+                bases.len(),
+                auto.points
+            ),
+        });
+    }
+    let truncated: Vec<SpectralBasis> = bases
+        .iter()
+        .map(|b| b.truncated(auto.coupling_k_prime))
+        .collect();
+    let coupling: Vec<&SpectralBasis> = truncated.iter().collect();
+    let params_match = crate::matching::MatchParams {
+        method: crate::matching::MatchMethod::Auto,
+        ..auto.matching.clone()
+    };
+    let corr_of = |i: usize, j: usize| -> Result<Vec<[u32; 2]>, AppsError> {
+        let m = crate::matching::match_meshes(
+            [meshes[i], meshes[j]],
+            bases[i],
+            bases[j],
+            &[],
+            &params_match,
+        )?;
+        let all: Vec<usize> = (0..meshes[j].n_vertices()).collect();
+        Ok(
+            crate::sample::farthest_points(meshes[j].positions(), &all, 0, auto.points)
+                .into_iter()
+                .map(|v| [m.p2p_21[v] as u32, v as u32])
+                .collect(),
+        )
+    };
+    over_pairs(&coupling, &corr_of, params, progress)
+}
+
+/// How [`auto_dissimilarity_matrix_with_progress`] finds and uses the
+/// correspondences.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AutoSimilarity {
+    /// The matcher's parameters (its method is set to `Auto`).
+    pub matching: crate::matching::MatchParams,
+    /// Correspondences per pair. Default 25 (the landmark version's).
+    pub points: usize,
+    /// Eigenpairs per shape the coupling uses. Default 40.
+    pub coupling_k_prime: usize,
+}
+
+impl Default for AutoSimilarity {
+    fn default() -> Self {
+        Self {
+            matching: crate::matching::MatchParams::default(),
+            points: 25,
+            coupling_k_prime: 40,
+        }
+    }
+}
+
+/// Every pair $i < j$ coupled from `corr_of(i, j)` (`[vertex of i, vertex
+/// of j]`), on `params.threads` threads: the symmetric matrix of the
+/// mean off/diag ratios.
+fn over_pairs(
+    bases: &[&SpectralBasis],
+    corr_of: &(dyn Fn(usize, usize) -> Result<Vec<[u32; 2]>, AppsError> + Sync),
+    params: &SimilarityParams,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    let n = bases.len();
     let pairs: Vec<(usize, usize)> = (0..n)
         .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
         .collect();
@@ -96,15 +193,15 @@ pub fn dissimilarity_matrix_with_progress(
                 loop {
                     let p = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&(i, j)) = pairs.get(p) else { break };
-                    let corr = Correspondence {
-                        source: 0,
-                        target: 1,
-                        pairs: rows
-                            .iter()
-                            .map(|&r| [landmarks[i][r], landmarks[j][r]])
-                            .collect(),
-                    };
-                    match couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true) {
+                    let coupled = corr_of(i, j).and_then(|pairs| {
+                        let corr = Correspondence {
+                            source: 0,
+                            target: 1,
+                            pairs,
+                        };
+                        couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true)
+                    });
+                    match coupled {
                         Ok(c) => {
                             let d =
                                 0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);

@@ -220,3 +220,42 @@ fn similarity_shows_the_class_blocks_on_tosca_iso() {
         .collect();
     assert_eq!(nearest_neighbor_accuracy(&d, &classes), 1.0);
 }
+
+/// The same four shapes with no landmarks: every pair coupled from the
+/// automatic matcher's correspondences, and still the two classes apart.
+#[test]
+fn similarity_from_automatic_correspondences_shows_the_class_blocks() {
+    use cqhb_apps::similarity::{AutoSimilarity, auto_dissimilarity_matrix_with_progress};
+    let data = data_or_skip!();
+    let dir = data.join("tosca-iso");
+    let names = ["cat0", "cat1", "horse0", "horse5"];
+    let meshes: Vec<_> = names
+        .iter()
+        .map(|n| cqhb_mesh::read_path(dir.join(format!("{n}.off")), None).unwrap())
+        .collect();
+    let bases: Vec<SpectralBasis> = meshes.iter().map(|m| basis(m, 100)).collect();
+    let (mesh_refs, refs): (Vec<_>, Vec<_>) = meshes.iter().zip(&bases).unzip();
+    let params = SimilarityParams {
+        threads: 2,
+        ..SimilarityParams::default()
+    };
+    let (d, _) = auto_dissimilarity_matrix_with_progress(
+        &mesh_refs,
+        &refs,
+        &AutoSimilarity::default(),
+        &params,
+        &|_, _| {},
+    )
+    .unwrap();
+    for i in 0..4 {
+        assert_eq!(d[(i, i)], 0.0);
+        for j in 0..4 {
+            assert_eq!(d[(i, j)], d[(j, i)]);
+        }
+    }
+    let classes: Vec<String> = ["cat", "cat", "horse", "horse"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(nearest_neighbor_accuracy(&d, &classes), 1.0, "{d:?}");
+}

@@ -573,13 +573,16 @@ pub struct SimilarityArgs {
     #[arg(required = true, num_args = 2..)]
     pub meshes: Vec<PathBuf>,
     /// One index list per mesh, line-aligned across meshes (TOSCA's .vts),
-    /// in the order of the meshes.
-    #[arg(long, required = true, num_args = 2..)]
+    /// in the order of the meshes. Without them every pair is coupled from
+    /// correspondences of the automatic matcher (`cqhb match --auto`).
+    #[arg(long, num_args = 2..)]
     pub landmarks: Vec<PathBuf>,
     /// Indices in the --landmarks files start at 1 (TOSCA's .vts are; default 0).
     #[arg(long)]
     pub landmarks_one_based: bool,
-    /// Correspondences per pair: farthest-point samples of the first mesh's landmarks.
+    /// Correspondences per pair: farthest-point samples of the first mesh's
+    /// landmarks, or (without --landmarks) of the second mesh of the pair
+    /// with their automatic matches.
     #[arg(long, default_value_t = 25)]
     pub points: usize,
     #[command(flatten)]

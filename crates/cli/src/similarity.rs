@@ -6,7 +6,8 @@ use anyhow::Result;
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::pipeline::sample_rows;
 use cqhb_apps::similarity::{
-    SimilarityParams, dissimilarity_matrix_with_progress, nearest_neighbor_accuracy,
+    AutoSimilarity, SimilarityParams, auto_dissimilarity_matrix_with_progress,
+    dissimilarity_matrix_with_progress, nearest_neighbor_accuracy,
 };
 use cqhb_mesh::TriMesh;
 use cqhb_mesh::corr::read_index_list;
@@ -28,22 +29,30 @@ fn class_of(path: &std::path::Path) -> String {
 }
 
 pub fn run(args: SimilarityArgs) -> Result<()> {
-    if args.landmarks.len() != args.meshes.len() {
+    let auto = args.landmarks.is_empty();
+    if !auto && args.landmarks.len() != args.meshes.len() {
         return Err(input_error!(
             "{} meshes but {} --landmarks files: one index list per mesh",
             args.meshes.len(),
             args.landmarks.len()
         ));
     }
+    if args.points == 0 {
+        return Err(input_error!(
+            "--points 0: no correspondences to couple from"
+        ));
+    }
     let base = index_base(args.landmarks_one_based);
     let mut meshes = Vec::new();
     let mut landmarks = Vec::new();
-    for (m, l) in args.meshes.iter().zip(&args.landmarks) {
+    for (i, m) in args.meshes.iter().enumerate() {
         let mesh = cqhb_mesh::read_path(m, None)?;
-        landmarks.push(read_index_list(l, base, Some(mesh.n_vertices()))?);
+        if let Some(l) = args.landmarks.get(i) {
+            landmarks.push(read_index_list(l, base, Some(mesh.n_vertices()))?);
+        }
         meshes.push((m.display().to_string(), mesh));
     }
-    let rows_n = landmarks[0].len();
+    let rows_n = landmarks.first().map_or(0, Vec::len);
     if let Some((i, l)) = landmarks
         .iter()
         .enumerate()
@@ -57,8 +66,33 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
         ));
     }
     let refs: Vec<(String, &TriMesh)> = meshes.iter().map(|(n, m)| (n.clone(), m)).collect();
-    let opts = validate_options(&args.options, &refs)?;
-    let rows = sample_rows(&landmarks[0], &meshes[0].1, args.points);
+    let mut opts = validate_options(&args.options, &refs)?;
+    let coupling_k_prime = opts.params.k_prime();
+    let auto_params = AutoSimilarity {
+        points: args.points,
+        coupling_k_prime,
+        ..AutoSimilarity::default()
+    };
+    if auto {
+        // the matcher's eigenpairs; the coupling uses the first k' of them
+        let k_final = auto_params.matching.anchored.zoomout.k_final;
+        opts.params.basis.eigs.k = coupling_k_prime.max(k_final);
+        if let Some((name, m)) = refs
+            .iter()
+            .find(|(_, m)| m.n_vertices() < opts.params.basis.eigs.k)
+        {
+            return Err(input_error!(
+                "{name}: has {} vertices, fewer than the {} eigenpairs the automatic matcher needs",
+                m.n_vertices(),
+                opts.params.basis.eigs.k
+            ));
+        }
+    }
+    let rows = if auto {
+        Vec::new()
+    } else {
+        sample_rows(&landmarks[0], &meshes[0].1, args.points)
+    };
     let bases = compute_bases(&refs, &opts.params.basis, opts.quiet)?;
     let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
     let params = SimilarityParams {
@@ -73,8 +107,19 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
             let _ = e.flush();
         }
     };
-    let (d, info) =
-        dissimilarity_matrix_with_progress(&basis_refs, &landmarks, &rows, &params, &progress)?;
+    let (d, info) = if auto {
+        let mesh_refs: Vec<&TriMesh> = meshes.iter().map(|(_, m)| m).collect();
+        auto_dissimilarity_matrix_with_progress(
+            &mesh_refs,
+            &basis_refs,
+            &auto_params,
+            &params,
+            &progress,
+        )?
+    } else {
+        dissimilarity_matrix_with_progress(&basis_refs, &landmarks, &rows, &params, &progress)?
+    };
+    let points = if auto { args.points } else { rows.len() };
     if show {
         eprintln!();
     }
@@ -96,9 +141,14 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     let report = json!({
         "meshes": meshes.iter().map(|(n, _)| n).collect::<Vec<_>>(),
         "classes": classes,
-        "points": rows.len(),
+        "correspondences": if auto {
+            "automatic (the matcher of cqhb match --auto), per pair"
+        } else {
+            "landmark rows, farthest-point samples on the first mesh"
+        },
+        "points": points,
         "k": opts.params.k(),
-        "k_prime": opts.params.k_prime(),
+        "k_prime": coupling_k_prime,
         "dissimilarity": (0..n).map(|i| (0..n).map(|j| d[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "nearest_neighbor_accuracy": accuracy,
         "unconverged_pairs": info.unconverged,
@@ -111,7 +161,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     outln!(
         "{n} shapes, {} pairs, {} correspondences each: nearest-neighbour class accuracy {:.3}; {}",
         n * (n - 1) / 2,
-        rows.len(),
+        points,
         accuracy,
         args.out.display()
     );

@@ -567,5 +567,23 @@ fn pose_transfer_edit_and_similarity_from_the_command_line() {
         report["dissimilarity"]
     );
     assert_eq!(read_npy(&sim.join("dissimilarity.npy")).0, [4, 4]);
+    // without --landmarks: correspondences from the automatic matcher
+    let auto = d.join("sim-auto");
+    let mut argv: Vec<&str> = argv
+        .iter()
+        .copied()
+        .take_while(|a| *a != "--landmarks")
+        .collect();
+    argv.extend(["--out", s(&auto), "--quiet"]);
+    let r = cqhb(&argv);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let report = json(&auto.join("similarity.json"));
+    assert!(
+        report["correspondences"]
+            .as_str()
+            .is_some_and(|c| c.starts_with("automatic")),
+        "{report}"
+    );
+    assert_eq!(read_npy(&auto.join("dissimilarity.npy")).0, [4, 4]);
     std::fs::remove_dir_all(&d).unwrap();
 }
