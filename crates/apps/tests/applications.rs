@@ -165,17 +165,41 @@ fn editing_meets_its_anchors_and_one_anchor_gives_a_translation() {
     );
 }
 
+/// The four TOSCA shapes of the similarity tests (two classes) and their
+/// folder.
+const FOUR: [&str; 4] = ["cat0", "cat1", "horse0", "horse5"];
+
+fn four_shapes(data: &std::path::Path) -> (std::path::PathBuf, Vec<cqhb_mesh::TriMesh>) {
+    let dir = data.join("tosca-iso");
+    let meshes = FOUR
+        .iter()
+        .map(|n| cqhb_mesh::read_path(dir.join(format!("{n}.off")), None).unwrap())
+        .collect();
+    (dir, meshes)
+}
+
+/// Symmetric with a zero diagonal, and nearest-neighbour class accuracy 1.
+fn assert_two_classes(d: &Mat<f64>) {
+    for i in 0..4 {
+        assert_eq!(d[(i, i)], 0.0);
+        for j in 0..4 {
+            assert_eq!(d[(i, j)], d[(j, i)]);
+        }
+    }
+    let classes: Vec<String> = ["cat", "cat", "horse", "horse"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(nearest_neighbor_accuracy(d, &classes), 1.0, "{d:?}");
+}
+
 /// Four TOSCA shapes, two classes: the dissimilarity is symmetric with a
 /// zero diagonal, and poses of one animal are closer than different animals.
 #[test]
 fn similarity_shows_the_class_blocks_on_tosca_iso() {
     let data = data_or_skip!();
-    let dir = data.join("tosca-iso");
-    let names = ["cat0", "cat1", "horse0", "horse5"];
-    let meshes: Vec<_> = names
-        .iter()
-        .map(|n| cqhb_mesh::read_path(dir.join(format!("{n}.off")), None).unwrap())
-        .collect();
+    let (dir, meshes) = four_shapes(&data);
+    let names = FOUR;
     let bases: Vec<SpectralBasis> = meshes.iter().map(|m| basis(m, 40)).collect();
     let landmarks: Vec<Vec<u32>> = names
         .iter()
@@ -202,23 +226,13 @@ fn similarity_shows_the_class_blocks_on_tosca_iso() {
     };
     let (d, info) = dissimilarity_matrix(&refs, &landmarks, &rows, &params).unwrap();
     println!("{d:?}\nunconverged {:?}", info.unconverged);
-    for i in 0..4 {
-        assert_eq!(d[(i, i)], 0.0);
-        for j in 0..4 {
-            assert_eq!(d[(i, j)], d[(j, i)]);
-        }
-    }
+    assert_two_classes(&d);
     assert!(
         d[(0, 1)] < d[(0, 2)].min(d[(0, 3)]),
         "cat0: {:?}",
         (d[(0, 1)], d[(0, 2)], d[(0, 3)])
     );
     assert!(d[(2, 3)] < d[(2, 0)].min(d[(2, 1)]), "horse0");
-    let classes: Vec<String> = ["cat", "cat", "horse", "horse"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    assert_eq!(nearest_neighbor_accuracy(&d, &classes), 1.0);
 }
 
 /// The same four shapes with no landmarks: every pair coupled from the
@@ -227,12 +241,7 @@ fn similarity_shows_the_class_blocks_on_tosca_iso() {
 fn similarity_from_automatic_correspondences_shows_the_class_blocks() {
     use cqhb_apps::similarity::{AutoSimilarity, auto_dissimilarity_matrix_with_progress};
     let data = data_or_skip!();
-    let dir = data.join("tosca-iso");
-    let names = ["cat0", "cat1", "horse0", "horse5"];
-    let meshes: Vec<_> = names
-        .iter()
-        .map(|n| cqhb_mesh::read_path(dir.join(format!("{n}.off")), None).unwrap())
-        .collect();
+    let (_, meshes) = four_shapes(&data);
     let bases: Vec<SpectralBasis> = meshes.iter().map(|m| basis(m, 100)).collect();
     let (mesh_refs, refs): (Vec<_>, Vec<_>) = meshes.iter().zip(&bases).unzip();
     let params = SimilarityParams {
@@ -247,15 +256,5 @@ fn similarity_from_automatic_correspondences_shows_the_class_blocks() {
         &|_, _| {},
     )
     .unwrap();
-    for i in 0..4 {
-        assert_eq!(d[(i, i)], 0.0);
-        for j in 0..4 {
-            assert_eq!(d[(i, j)], d[(j, i)]);
-        }
-    }
-    let classes: Vec<String> = ["cat", "cat", "horse", "horse"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    assert_eq!(nearest_neighbor_accuracy(&d, &classes), 1.0, "{d:?}");
+    assert_two_classes(&d);
 }

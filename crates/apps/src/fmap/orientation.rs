@@ -115,21 +115,9 @@ mod tests {
     #[test]
     fn on_a_plane_the_operators_are_rotated_derivatives() {
         let m = 5;
-        let mut pos = Vec::new();
-        for j in 0..m {
-            for i in 0..m {
-                pos.push([i as f64, j as f64, 0.0]);
-            }
-        }
-        let mut tris = Vec::new();
-        for j in 0..m - 1 {
-            for i in 0..m - 1 {
-                let a = (j * m + i) as u32;
-                tris.push([a, a + 1, a + m as u32 + 1]);
-                tris.push([a, a + m as u32 + 1, a + m as u32]);
-            }
-        }
-        let mesh = cqhb_mesh::TriMesh::new(pos.clone(), tris).unwrap();
+        let mesh =
+            cqhb_mesh::synthetic::grid(m - 1, m - 1, (m - 1) as f64, (m - 1) as f64).unwrap();
+        let pos = mesh.positions().to_vec();
         let phi = Mat::from_fn(pos.len(), 3, |v, j| match j {
             0 => 1.0,
             1 => pos[v][0],
