@@ -19,6 +19,8 @@
 //! gives infinite or NaN cotangents, which [`FaceGeometry::is_finite`]
 //! detects; the assembly then reports the face instead of using them.
 
+use cqhb_mesh::vec3::{cross, dot, norm, sub};
+
 /// What the operators need of one triangle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FaceGeometry {
@@ -147,30 +149,6 @@ pub fn triangle_margin(len: [f64; 3]) -> f64 {
 /// length gives every face a margin of at least $\varepsilon \bar h$.
 pub fn mollify_delta(min_margin: f64, mean_length: f64, epsilon: f64) -> f64 {
     (epsilon * mean_length - min_margin).max(0.0)
-}
-
-#[inline]
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline]
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline]
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-#[inline]
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 /// Euclidean distance between two points (the same bits whichever comes first).

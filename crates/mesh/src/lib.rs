@@ -38,6 +38,7 @@ pub mod synthetic;
 pub mod topology;
 mod trimesh;
 pub mod validate;
+pub mod vec3;
 
 pub use error::{Error, MeshError, ParseError, ParseErrorKind, Position};
 pub use io::{Encoding, Format, WriteOptions, read_path, write_path};

@@ -161,7 +161,7 @@ pub fn triangle_quality(mesh: &TriMesh, t: usize) -> f64 {
     if s == 0.0 {
         return 0.0;
     }
-    let area = 0.5 * crate::trimesh::norm(mesh.triangle_cross(t));
+    let area = 0.5 * crate::vec3::norm(mesh.triangle_cross(t));
     (4.0 * 3f64.sqrt() * area / s).min(1.0)
 }
 

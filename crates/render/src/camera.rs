@@ -10,6 +10,8 @@
 //! projection of the scene's vertices (its bounding box in view coordinates)
 //! into the image, keeping the aspect ratio, with a margin.
 
+use cqhb_mesh::vec3::{cross, dot};
+
 use crate::error::RenderError;
 
 /// An orthographic view: a direction to look along and an up vector.
@@ -107,18 +109,6 @@ impl Camera {
             forward: f,
         })
     }
-}
-
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
 }
 
 pub(crate) fn normalize(a: [f64; 3]) -> Option<[f64; 3]> {

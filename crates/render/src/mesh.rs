@@ -17,10 +17,11 @@
 use cqhb_mesh::TriMesh;
 use cqhb_mesh::colormap::{Colormap, NAN_COLOR};
 
-use crate::camera::{Camera, ViewFrame, dot, normalize};
+use crate::camera::{Camera, ViewFrame, normalize};
 use crate::error::RenderError;
 use crate::image::{Image, Rgba};
 use crate::raster::{DepthBuffer, draw_line, fill_disc, fill_triangle};
+use cqhb_mesh::vec3::dot;
 
 /// How surfaces are lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -12,7 +12,7 @@ use faer::{Mat, MatRef};
 
 use crate::error::AppsError;
 use crate::geodesic::outward_sign;
-use crate::geodesic::vec3::{cross, dot, sub};
+use cqhb_mesh::vec3::{cross, dot, sub};
 
 /// The operators $O_f$ of the columns $f$ of `descriptors` ($n\times q$) in
 /// the basis `phi` ($n\times k$, orthonormal for the lumped mass), each

@@ -6,8 +6,8 @@ use cqhb_laplacian::Laplacian;
 use cqhb_mesh::TriMesh;
 use faer::{Mat, Par};
 
-use super::vec3::{cross, dot, sub};
 use crate::error::AppsError;
+use cqhb_mesh::vec3::{cross, dot, sub};
 
 /// Parameters of [`HeatGeodesics`].
 #[derive(Debug, Clone, Copy, PartialEq)]

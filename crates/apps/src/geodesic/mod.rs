@@ -4,7 +4,6 @@
 
 mod heat;
 mod orientation;
-pub(crate) mod vec3;
 
 pub use heat::{HeatGeodesics, HeatParams};
 pub use orientation::distance_orientation;

@@ -4,8 +4,8 @@
 
 use faer::{Mat, MatRef};
 
-use super::vec3::{cross, dot, sub};
 use crate::error::AppsError;
+use cqhb_mesh::vec3::{cross, dot, sub};
 
 /// For each pair $(a, b)$ of columns of `distances` ($n\times l$, one
 /// distance function per column, e.g. from [`super::HeatGeodesics`]), the

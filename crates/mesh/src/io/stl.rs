@@ -66,7 +66,8 @@ use std::collections::hash_map::Entry;
 use crate::error::{ParseError, ParseErrorKind, Position, snippet};
 use crate::io::text::{push_f64, strip_bom};
 use crate::io::{Encoding, WriteOptions, fan_triangulate, finish};
-use crate::trimesh::{TriMesh, cross, normalize, sub};
+use crate::trimesh::TriMesh;
+use crate::vec3::{cross, normalize, sub};
 
 /// Format name used in errors.
 const FORMAT: &str = "STL";

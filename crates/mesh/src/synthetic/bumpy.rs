@@ -1,7 +1,8 @@
 //! A sphere with smooth radial bumps, with the connectivity of the icosphere.
 
 use super::{Rng, SyntheticError, icosphere};
-use crate::trimesh::{TriMesh, dot, norm, scale, sub};
+use crate::trimesh::TriMesh;
+use crate::vec3::{dot, norm, scale, sub};
 
 /// One Gaussian bump of a [`BumpyParams`]: adds
 /// $a \exp\!\left(-\lVert u - \hat d \rVert^2 / (2 w^2)\right)$ to the radius
@@ -70,10 +71,10 @@ impl BumpyParams {
     /// The radius $r(u)$ in the direction of `u` (normalized first; a zero
     /// `u` gives $r$ at no particular direction, so pass a non-zero one).
     pub fn radius(&self, u: [f64; 3]) -> f64 {
-        let u = crate::trimesh::normalize(u);
+        let u = crate::vec3::normalize(u);
         let mut r = 1.0;
         for b in &self.bumps {
-            let d = crate::trimesh::normalize(b.direction);
+            let d = crate::vec3::normalize(b.direction);
             let diff = sub(u, d);
             r += b.amplitude * (-dot(diff, diff) / (2.0 * b.width * b.width)).exp();
         }
@@ -166,7 +167,7 @@ mod tests {
             assert!((r - params.radius(*u)).abs() < 1e-14);
             assert!((1.0..1.0 + 6.0 * 0.3).contains(&r));
             // Radial: p is parallel to u.
-            let c = crate::trimesh::cross(*p, *u);
+            let c = crate::vec3::cross(*p, *u);
             assert!(norm(c) < 1e-14);
         }
         assert_closed_and_oriented(&m);

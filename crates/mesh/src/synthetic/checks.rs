@@ -5,7 +5,8 @@
 
 use std::collections::{HashMap, HashSet};
 
-use crate::trimesh::{TriMesh, cross, dot};
+use crate::trimesh::TriMesh;
+use crate::vec3::{cross, dot};
 
 /// Number of unique undirected edges `{a, b}`, `a ≠ b`.
 pub(super) fn unique_edge_count(mesh: &TriMesh) -> usize {

@@ -2,7 +2,8 @@
 
 use super::SyntheticError;
 use super::subdivide::split4;
-use crate::trimesh::{TriMesh, add, normalize};
+use crate::trimesh::TriMesh;
+use crate::vec3::{add, normalize};
 
 /// Largest accepted [`icosphere`] level: level 10 has 10 485 762 vertices and
 /// 20 971 520 triangles (about 750 MB as a [`TriMesh`]); level 11 would be
@@ -109,7 +110,7 @@ mod tests {
         assert_closed_and_oriented, euler_characteristic, signed_volume, unique_edge_count,
     };
     use super::*;
-    use crate::trimesh::{dot, norm};
+    use crate::vec3::{dot, norm};
     use std::f64::consts::PI;
 
     #[test]

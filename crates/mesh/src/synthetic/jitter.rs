@@ -2,7 +2,8 @@
 
 use super::edges::Edges;
 use super::{Rng, SyntheticError, check_non_negative};
-use crate::trimesh::{TriMesh, add, dot, norm, scale, sub};
+use crate::trimesh::TriMesh;
+use crate::vec3::{add, dot, norm, scale, sub};
 
 /// Adds independent Gaussian noise of standard deviation `sigma` (absolute
 /// units of the mesh) to every coordinate of every vertex; the triangles are

@@ -3,7 +3,8 @@
 use super::SyntheticError;
 use super::check_vertex_count;
 use super::edges::{Edges, NO_EDGE};
-use crate::trimesh::{TriMesh, add, scale};
+use crate::trimesh::TriMesh;
+use crate::vec3::{add, scale};
 
 /// Splits every triangle into four at its edge midpoints, keeping every
 /// position on the plane of its original triangle (no smoothing), so the
@@ -135,7 +136,7 @@ mod tests {
             assert_eq!(s.triangles(), next.triangles());
             // Positions differ only by the projection onto the sphere.
             for (p, q) in s.positions().iter().zip(next.positions()) {
-                let n = crate::trimesh::norm(*p);
+                let n = crate::vec3::norm(*p);
                 for k in 0..3 {
                     assert!((p[k] / n - q[k]).abs() < 1e-15);
                 }

@@ -84,7 +84,7 @@ mod tests {
         assert_closed_and_oriented, euler_characteristic, signed_volume, unique_edge_count,
     };
     use super::*;
-    use crate::trimesh::{dot, sub};
+    use crate::vec3::{dot, sub};
     use std::f64::consts::PI;
 
     #[test]
