@@ -8,11 +8,12 @@
 //! left and right, where the descriptors alone (symmetric ones, such as
 //! wave kernel signatures) cannot tell a shape from its mirror image.
 
+use cqhb_mesh::vec3::{cross, dot};
 use faer::{Mat, MatRef};
 
 use crate::error::AppsError;
+use crate::geodesic::face::FaceFrame;
 use crate::geodesic::outward_sign;
-use cqhb_mesh::vec3::{cross, dot, sub};
 
 /// The operators $O_f$ of the columns $f$ of `descriptors` ($n\times q$) in
 /// the basis `phi` ($n\times k$, orthonormal for the lumped mass), each
@@ -63,36 +64,23 @@ pub fn orientation_operators(
     let mut w = Mat::<f64>::zeros(faces.len(), k * q);
     for (t, tri) in faces.iter().enumerate() {
         let v = tri.map(|x| x as usize);
-        let x = v.map(|i| p[i]);
-        // e_c: the edge opposite corner c; ∇λ_c = n × e_c / (2A)
-        let e = [sub(x[2], x[1]), sub(x[0], x[2]), sub(x[1], x[0])];
-        let nrm = cross(e[2], sub(x[2], x[0]));
-        let twice_area = dot(nrm, nrm).sqrt();
-        if !(twice_area > 0.0 && twice_area.is_finite()) {
+        let Some(frame) = FaceFrame::new(v.map(|i| p[i])) else {
             continue;
-        }
-        let unit = nrm.map(|c| c / twice_area);
-        let grad = e.map(|ec| cross(unit, ec).map(|c| c / twice_area));
-        let outward = unit.map(|c| sign * c);
-        let area = 0.5 * twice_area;
+        };
+        let outward = frame.normal.map(|c| sign * c);
+        let area = 0.5 * frame.twice_area;
         for j in 0..k {
             u[(t, j)] = area * (phi[(v[0], j)] + phi[(v[1], j)] + phi[(v[2], j)]) / 3.0;
         }
         for d in 0..q {
-            let mut g = [0.0; 3];
-            for c in 0..3 {
-                let f = descriptors[(v[c], d)];
-                for (gi, hi) in g.iter_mut().zip(&grad[c]) {
-                    *gi += f * hi;
-                }
-            }
+            let g = frame.gradient(v.map(|i| descriptors[(i, d)]));
             let norm = dot(g, g).sqrt();
             if !(norm > 0.0 && norm.is_finite()) {
                 continue;
             }
             // ⟨n, ĝ × ∇φ⟩ = ⟨n × ĝ, ∇φ⟩ = Σ_c φ(v_c) ⟨n × ĝ, ∇λ_c⟩
             let r = cross(outward, g.map(|c| c / norm));
-            let s = grad.map(|gc| dot(r, gc));
+            let s = frame.grad_hat.map(|gc| dot(r, gc));
             for j in 0..k {
                 w[(t, d * k + j)] =
                     s[0] * phi[(v[0], j)] + s[1] * phi[(v[1], j)] + s[2] * phi[(v[2], j)];

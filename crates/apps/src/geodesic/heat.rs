@@ -4,10 +4,12 @@
 use cqhb_lanczos::{Factorization, MassMatrix, Ordering, Pencil};
 use cqhb_laplacian::Laplacian;
 use cqhb_mesh::TriMesh;
+use cqhb_mesh::vec3::{dot, sub};
 use faer::{Mat, Par};
 
 use crate::error::AppsError;
-use cqhb_mesh::vec3::{cross, dot, sub};
+
+use super::face::FaceFrame;
 
 /// Parameters of [`HeatGeodesics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,8 +37,8 @@ impl Default for HeatParams {
 #[derive(Debug, Clone)]
 struct Face {
     v: [usize; 3],
-    /// $N \times e_i / (2A)$: the gradient of the hat function of corner $i$.
-    grad_hat: [[f64; 3]; 3],
+    /// Its normal, area and the gradients of the corners' hat functions.
+    frame: FaceFrame,
     /// $\tfrac12\cot$ of the angle at corner $i$.
     half_cot: [f64; 3],
     /// From corner $i$: $x_{i+1} - x_i$ and $x_{i+2} - x_i$ (indices mod 3).
@@ -115,13 +117,10 @@ impl HeatGeodesics {
                 edge_sum += dot(*ei, *ei).sqrt();
                 edges += 1;
             }
-            let nrm = cross(e[2], sub(x[2], x[0]));
-            let twice_area = dot(nrm, nrm).sqrt();
-            if !(twice_area > 0.0 && twice_area.is_finite()) {
-                continue; // a degenerate face carries no gradient
-            }
-            let unit = nrm.map(|c| c / twice_area);
-            let grad_hat = e.map(|ei| cross(unit, ei).map(|c| c / twice_area));
+            let Some(frame) = FaceFrame::new(x) else {
+                continue;
+            };
+            let twice_area = frame.twice_area;
             // cot of the angle at corner i = (a·b)/|a×b| with a, b the edges from i
             let half_cot = [0, 1, 2].map(|i| {
                 let (a, b) = (sub(x[(i + 1) % 3], x[i]), sub(x[(i + 2) % 3], x[i]));
@@ -131,7 +130,7 @@ impl HeatGeodesics {
                 [0, 1, 2].map(|i| [sub(x[(i + 1) % 3], x[i]), sub(x[(i + 2) % 3], x[i])]);
             faces.push(Face {
                 v,
-                grad_hat,
+                frame,
                 half_cot,
                 edges_from,
             });
@@ -196,13 +195,7 @@ impl HeatGeodesics {
             let mut rhs = Mat::<f64>::zeros(self.n, m);
             for f in &self.faces {
                 for j in 0..m {
-                    let mut g = [0.0; 3];
-                    for c in 0..3 {
-                        let uc = u[(f.v[c], j)];
-                        for (gd, hd) in g.iter_mut().zip(&f.grad_hat[c]) {
-                            *gd += uc * hd;
-                        }
-                    }
+                    let g = f.frame.gradient(f.v.map(|i| u[(i, j)]));
                     let norm = dot(g, g).sqrt();
                     if norm.is_nan() || norm <= 0.0 {
                         continue;

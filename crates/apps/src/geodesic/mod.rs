@@ -2,6 +2,7 @@
 //! method ([`HeatGeodesics`]), the geodesic diameter, and the orientation
 //! of pairs of distance functions ([`distance_orientation`]).
 
+pub(crate) mod face;
 mod heat;
 mod orientation;
 

@@ -2,10 +2,12 @@
 //! sine of the angle from the gradient of one distance to the gradient of
 //! the other, measured about the outward normal.
 
+use cqhb_mesh::vec3::{cross, dot, sub};
 use faer::{Mat, MatRef};
 
 use crate::error::AppsError;
-use cqhb_mesh::vec3::{cross, dot, sub};
+
+use super::face::FaceFrame;
 
 /// For each pair $(a, b)$ of columns of `distances` ($n\times l$, one
 /// distance function per column, e.g. from [`super::HeatGeodesics`]), the
@@ -55,24 +57,12 @@ pub fn distance_orientation(
     let mut valid = vec![false; l];
     for t in mesh.triangles() {
         let v = t.map(|x| x as usize);
-        let x = v.map(|i| p[i]);
-        // e_i: the edge opposite corner i; ∇λ_i = n × e_i / (2A)
-        let e = [sub(x[2], x[1]), sub(x[0], x[2]), sub(x[1], x[0])];
-        let nrm = cross(e[2], sub(x[2], x[0]));
-        let twice_area = dot(nrm, nrm).sqrt();
-        if !(twice_area > 0.0 && twice_area.is_finite()) {
+        let Some(frame) = FaceFrame::new(v.map(|i| p[i])) else {
             continue;
-        }
-        let unit = nrm.map(|c| sign * c / twice_area);
-        let grad_hat = e.map(|ei| cross(nrm.map(|c| c / twice_area), ei).map(|c| c / twice_area));
+        };
+        let unit = frame.normal.map(|c| sign * c);
         for j in 0..l {
-            let mut g = [0.0; 3];
-            for c in 0..3 {
-                let d = distances[(v[c], j)];
-                for (gd, hd) in g.iter_mut().zip(&grad_hat[c]) {
-                    *gd += d * hd;
-                }
-            }
+            let g = frame.gradient(v.map(|i| distances[(i, j)]));
             let norm = dot(g, g).sqrt();
             valid[j] = norm > 0.0 && norm.is_finite();
             grads[j] = if valid[j] {
@@ -81,7 +71,7 @@ pub fn distance_orientation(
                 [0.0; 3]
             };
         }
-        let area = 0.5 * twice_area;
+        let area = 0.5 * frame.twice_area;
         for i in v {
             weight[i] += area;
         }
