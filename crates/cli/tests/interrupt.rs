@@ -227,18 +227,23 @@ fn interrupted_eigs_leaves_the_previous_result_or_nothing() {
     );
     let signals = ["INT", "TERM", "KILL"];
     let mut during_write = 0;
-
-    // A fresh folder: absent, or complete.
-    for (i, &when) in whens.iter().enumerate() {
-        let signal = signals[i % signals.len()];
-        let _ = std::fs::remove_dir_all(&out);
-        let e = interrupted_run(&mesh, KS[1], &out, signal, when);
+    // one interrupted run, ended by its signal, counted when it hit a write
+    let mut interrupt = |k: usize, out: &Path, signal: &str, when: When| {
+        let e = interrupted_run(&mesh, k, out, signal, when);
         assert!(
             ended_by(e.status, signal),
             "{signal} {when:?}: {}",
             e.status
         );
         during_write += usize::from(e.during_write());
+        e
+    };
+
+    // A fresh folder: absent, or complete.
+    for (i, &when) in whens.iter().enumerate() {
+        let signal = signals[i % signals.len()];
+        let _ = std::fs::remove_dir_all(&out);
+        let e = interrupt(KS[1], &out, signal, when);
         // The rename of the staging folder is atomic, even under SIGKILL.
         let h = held(&out);
         assert!(
@@ -270,13 +275,7 @@ fn interrupted_eigs_leaves_the_previous_result_or_nothing() {
     for (i, &when) in whens.iter().enumerate() {
         let signal = signals[(i + 1) % signals.len()];
         let next = if current == Some(KS[0]) { KS[1] } else { KS[0] };
-        let e = interrupted_run(&mesh, next, &out, signal, when);
-        assert!(
-            ended_by(e.status, signal),
-            "{signal} {when:?}: {}",
-            e.status
-        );
-        during_write += usize::from(e.during_write());
+        let e = interrupt(next, &out, signal, when);
         let h = held(&out);
         let ok = match h {
             Held::Complete(k) if e.status.success() => k == next,
