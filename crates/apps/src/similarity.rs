@@ -9,6 +9,7 @@ use cqhb_joint::CoupleParams;
 use faer::Mat;
 
 use crate::error::AppsError;
+use crate::matching::AutoShape;
 use crate::pipeline::basis::SpectralBasis;
 use crate::pipeline::{Correspondence, couple_bases};
 
@@ -130,12 +131,23 @@ pub fn auto_dissimilarity_matrix_with_progress(
         method: crate::matching::MatchMethod::Auto,
         ..auto.matching.clone()
     };
+    // what the matcher computes of a shape whatever the other, once per shape
+    let shapes = parallel_map(meshes.len(), params.threads, &|s| {
+        AutoShape::new(
+            meshes[s],
+            bases[s],
+            params_match.k,
+            &params_match.auto,
+            &params_match.anchored,
+        )
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>, _>>()?;
     let corr_of = |i: usize, j: usize| -> Result<Vec<[u32; 2]>, AppsError> {
-        let m = crate::matching::match_meshes(
+        let m = crate::matching::match_prepared(
             [meshes[i], meshes[j]],
-            bases[i],
-            bases[j],
-            &[],
+            [bases[i], bases[j]],
+            [&shapes[i], &shapes[j]],
             &params_match,
         )?;
         let all: Vec<usize> = (0..meshes[j].n_vertices()).collect();
@@ -237,6 +249,31 @@ fn over_pairs(
         }
     }
     Ok((m, info))
+}
+
+/// `[f(0), …, f(n − 1)]` computed on `threads` threads.
+fn parallel_map<T: Send>(n: usize, threads: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
+    let next = AtomicUsize::new(0);
+    let out: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::with_capacity(n));
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, n.max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= n {
+                        break;
+                    }
+                    let y = f(i);
+                    if let Ok(mut o) = out.lock() {
+                        o.push((i, y));
+                    }
+                }
+            });
+        }
+    });
+    let mut out = out.into_inner().unwrap_or_default();
+    out.sort_by_key(|(i, _)| *i);
+    out.into_iter().map(|(_, y)| y).collect()
 }
 
 /// Nearest-neighbour retrieval accuracy: the fraction of shapes whose

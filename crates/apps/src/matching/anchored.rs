@@ -134,6 +134,7 @@ impl Default for AnchoredMatchParams {
 /// and $(D/A)\,\Phi\sqrt A$ (its rows weighted by the mass, for
 /// projections: the coefficients of $f$ in the first $k$ functions are
 /// $\Phi_k^\top (D/A) f$).
+#[derive(Debug, Clone)]
 pub(super) struct UnitArea {
     pub(super) phi: Mat<f64>,
     mass_phi: Mat<f64>,
@@ -250,16 +251,10 @@ fn feature_blocks(
 /// Geodesic distances ÷ √area from each landmark (heat method), $n\times l$;
 /// on the components a landmark is not on, its largest finite distance.
 fn landmark_distances(
-    mesh: &cqhb_mesh::TriMesh,
+    geo: &HeatGeodesics,
     b: &SpectralBasis,
     points: &[usize],
-    time_factor: f64,
 ) -> Result<Mat<f64>, AppsError> {
-    let hp = HeatParams {
-        time_factor,
-        ..HeatParams::default()
-    };
-    let geo = HeatGeodesics::new(mesh, &b.laplacian, &hp)?;
     let mut d = geo.distances(points)?;
     let s = 1.0 / b.laplacian.mass.total().sqrt();
     for j in 0..d.ncols() {
@@ -275,6 +270,33 @@ fn landmark_distances(
         }
     }
     Ok(d)
+}
+
+/// What the anchored matcher computes of one shape whatever the landmarks
+/// and the other shape: its unit-area basis and its heat-method geodesics
+/// (two sparse factorizations). Built once per shape when one shape is
+/// matched many times (the automatic matcher's rounds, a collection).
+#[derive(Debug)]
+pub(crate) struct Prepared {
+    pub(super) unit: UnitArea,
+    pub(super) geodesics: HeatGeodesics,
+}
+
+impl Prepared {
+    pub(super) fn new(
+        mesh: &cqhb_mesh::TriMesh,
+        basis: &SpectralBasis,
+        time_factor: f64,
+    ) -> Result<Self, AppsError> {
+        let hp = HeatParams {
+            time_factor,
+            ..HeatParams::default()
+        };
+        Ok(Self {
+            unit: unit_area(basis),
+            geodesics: HeatGeodesics::new(mesh, &basis.laplacian, &hp)?,
+        })
+    }
 }
 
 /// What the matcher needs of one shape, computed for the two shapes on two
@@ -301,11 +323,20 @@ impl Shape {
     fn new(
         mesh: &cqhb_mesh::TriMesh,
         basis: &SpectralBasis,
+        prepared: Option<&Prepared>,
         landmarks: &[usize],
         k: usize,
         p: &AnchoredMatchParams,
     ) -> Result<Self, AppsError> {
-        let unit = unit_area(basis);
+        let built;
+        let prepared = match prepared {
+            Some(q) => q,
+            None => {
+                built = Prepared::new(mesh, basis, p.distance_time_factor)?;
+                &built
+            }
+        };
+        let unit = prepared.unit.clone();
         let (descriptors, n_wks) = self::descriptors(&unit, landmarks, p);
         let coefs = unit.project(k, &descriptors);
         let coefs_final = unit.project(p.zoomout.k_final, &descriptors);
@@ -318,7 +349,7 @@ impl Shape {
         } else {
             Vec::new()
         };
-        let distances = landmark_distances(mesh, basis, landmarks, p.distance_time_factor)?;
+        let distances = landmark_distances(&prepared.geodesics, basis, landmarks)?;
         let orientations = if p.orientation_share > 0.0 {
             let l = distances.ncols().min(ORIENTATION_LANDMARKS);
             let cols: Vec<usize> = (0..l).map(|i| i * distances.ncols() / l.max(1)).collect();
@@ -382,6 +413,19 @@ pub(super) fn anchored_match(
     k: usize,
     p: &AnchoredMatchParams,
 ) -> Result<Anchored, AppsError> {
+    anchored_match_prepared(meshes, bases, [None, None], pairs, k, p)
+}
+
+/// [`anchored_match`] with the shapes' [`Prepared`] parts given (built here
+/// where `None`).
+pub(super) fn anchored_match_prepared(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    prepared: [Option<&Prepared>; 2],
+    pairs: &[[u32; 2]],
+    k: usize,
+    p: &AnchoredMatchParams,
+) -> Result<Anchored, AppsError> {
     let kf = p.zoomout.k_final;
     if kf < k || kf > bases[0].k_prime() || kf > bases[1].k_prime() {
         return Err(AppsError::InvalidParameter {
@@ -416,7 +460,7 @@ pub(super) fn anchored_match(
     };
     let [s1, s2] = on_both(|i| {
         let landmarks: Vec<usize> = used.iter().map(|q| q[i] as usize).collect();
-        Shape::new(meshes[i], bases[i], &landmarks, k, p)
+        Shape::new(meshes[i], bases[i], prepared[i], &landmarks, k, p)
     });
     let (s1, s2) = (s1?, s2?);
     let ops: Vec<(Mat<f64>, Mat<f64>)> = s1.ops.into_iter().zip(s2.ops).collect();

@@ -35,12 +35,12 @@
 
 use faer::Mat;
 
-use super::anchored::{AnchoredMatchParams, descriptors, on_both, unit_area};
+use super::anchored::{AnchoredMatchParams, Prepared, descriptors, on_both};
 use crate::error::AppsError;
 use crate::fmap::{
     FmapParams, multiplication_operators, orientation_operators, p2p_from_fmap, solve_fmap,
 };
-use crate::geodesic::{HeatGeodesics, HeatParams, distance_orientation};
+use crate::geodesic::{HeatGeodesics, distance_orientation};
 use crate::pipeline::basis::SpectralBasis;
 
 /// How much less the extremity seed's map must distort distances than the
@@ -103,47 +103,147 @@ pub(super) type Auto = (
     Option<super::RefinementCheck>,
 );
 
-/// The landmark-free map of step 2 in the unit-area bases, and its
-/// `p2p_21`.
-fn landmark_free_fmap(
-    meshes: [&cqhb_mesh::TriMesh; 2],
-    bases: [&SpectralBasis; 2],
+/// What the automatic matcher computes of one shape whatever the other:
+/// the anchored matcher's [`Prepared`] part (unit-area basis, geodesics),
+/// the descriptor seed's coefficients and operators, the extremities with
+/// their distances and orientations, and the judge's spread points with
+/// theirs. A collection builds it once per shape
+/// ([`crate::matching::match_prepared`]); each pair then only solves.
+#[derive(Debug)]
+pub struct AutoShape {
+    prepared: Prepared,
+    /// The initial map's size the operators are built for.
     k: usize,
-    p: &AutoMatchParams,
-    a: &AnchoredMatchParams,
-) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
-    let [s1, s2] = on_both(|i| -> Result<_, AppsError> {
-        let unit = unit_area(bases[i]);
-        let (f, _) = descriptors(&unit, &[], a);
+    /// The signatures' coefficients in the first $k$ functions.
+    coefs: Mat<f64>,
+    /// Multiplication and orientation operators of the signatures.
+    mult: Vec<Mat<f64>>,
+    orient: Vec<Mat<f64>>,
+    /// Extremities, distances from them ÷ √area ($n\times e$), their pairs
+    /// $a < b$ and the orientations of the pairs' distances ($n\times$ pairs).
+    extremities: (Vec<usize>, Mat<f64>, Vec<[usize; 2]>, Mat<f64>),
+    /// The judge's spread points (farthest points of the positions), the
+    /// distances between them ÷ √area (column $a$), their pairs and the
+    /// orientations at them (pair, point).
+    spread: Vec<usize>,
+    spread_d: Vec<Vec<f64>>,
+    spread_pairs: Vec<[usize; 2]>,
+    spread_o: Vec<Vec<f64>>,
+    /// $1/\sqrt{\text{area}}$.
+    scale: f64,
+}
+
+impl AutoShape {
+    /// Everything of `mesh` (with its `basis`) the matcher's pairs share,
+    /// for maps of size `k`.
+    ///
+    /// # Errors
+    /// [`AppsError::InvalidParameter`] when `k` exceeds the eigenpairs or
+    /// the mesh does not match its basis; factorization errors.
+    pub fn new(
+        mesh: &cqhb_mesh::TriMesh,
+        basis: &SpectralBasis,
+        k: usize,
+        p: &AutoMatchParams,
+        a: &AnchoredMatchParams,
+    ) -> Result<Self, AppsError> {
+        if k == 0 || k > basis.k_prime() || mesh.n_vertices() != basis.n() {
+            return Err(AppsError::InvalidParameter {
+                name: "auto shape",
+                reason: format!(
+                    "k = {k} with {} eigenpairs, a mesh of {} vertices and a basis of {}",
+                    basis.k_prime(),
+                    mesh.n_vertices(),
+                    basis.n()
+                ),
+            });
+        }
+        let prepared = Prepared::new(mesh, basis, a.distance_time_factor)?;
+        let unit = &prepared.unit;
+        let (f, _) = descriptors(unit, &[], a);
         let phi = unit.phi.as_ref().subcols(0, k);
         let coefs = unit.project(k, &f);
         let mult = multiplication_operators(phi, &unit.mass, f.as_ref());
         let orient = if p.orientation_share > 0.0 {
-            orientation_operators(meshes[i], phi, f.as_ref())?
+            orientation_operators(mesh, phi, f.as_ref())?
         } else {
             Vec::new()
         };
-        Ok((unit, coefs, mult, orient))
-    });
-    let ((u1, a1, m1, o1), (u2, a2, m2, o2)) = (s1?, s2?);
+        let scale = 1.0 / basis.laplacian.mass.total().sqrt();
+        let geo = &prepared.geodesics;
+        let extremities = if p.extremities >= 3 && p.rounds > 0 {
+            let (points, d) = extremities(geo, scale, p.extremities)?;
+            let pairs = pairs_of(points.len());
+            let o = distance_orientation(mesh, d.as_ref(), &pairs)?;
+            (points, d, pairs, o)
+        } else {
+            (Vec::new(), Mat::zeros(0, 0), Vec::new(), Mat::zeros(0, 0))
+        };
+        let all: Vec<usize> = (0..mesh.n_vertices()).collect();
+        let spread = crate::sample::farthest_points(mesh.positions(), &all, 0, p.landmarks);
+        let d = geo.distances(&spread)?;
+        let spread_d = (0..spread.len())
+            .map(|a| spread.iter().map(|&v| scale * d[(v, a)]).collect())
+            .collect();
+        let spread_pairs = pairs_of(spread.len());
+        let o = distance_orientation(mesh, finite(d).as_ref(), &spread_pairs)?;
+        let spread_o = (0..spread_pairs.len())
+            .map(|q| spread.iter().map(|&v| o[(v, q)]).collect())
+            .collect();
+        Ok(Self {
+            prepared,
+            k,
+            coefs,
+            mult,
+            orient,
+            extremities,
+            spread,
+            spread_d,
+            spread_pairs,
+            spread_o,
+            scale,
+        })
+    }
+
+    /// The map size the shape was built for.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+}
+
+/// The pairs $a < b$ of `l` points.
+fn pairs_of(l: usize) -> Vec<[usize; 2]> {
+    (0..l)
+        .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
+        .collect()
+}
+
+/// The landmark-free map of step 2 in the unit-area bases, and its
+/// `p2p_21`.
+fn landmark_free_fmap(
+    shapes: [&AutoShape; 2],
+    p: &AutoMatchParams,
+) -> Result<(Mat<f64>, Vec<usize>), AppsError> {
+    let k = shapes[0].k;
+    let [s1, s2] = shapes;
     let norm2 = |ops: &[Mat<f64>]| ops.iter().map(|o| o.squared_norm_l2()).sum::<f64>();
-    let mut ops: Vec<(Mat<f64>, Mat<f64>)> = m1.into_iter().zip(m2).collect();
-    let (nm, no) = (
-        ops.iter().map(|(_, y)| y.squared_norm_l2()).sum::<f64>(),
-        norm2(&o2),
-    );
+    let mut ops: Vec<(Mat<f64>, Mat<f64>)> =
+        s1.mult.iter().cloned().zip(s2.mult.iter().cloned()).collect();
+    let (nm, no) = (norm2(&s2.mult), norm2(&s2.orient));
     if p.orientation_share > 0.0 && no > 0.0 {
         // scaled so that Σ‖O₂‖² is `orientation_share` × Σ‖M₂‖²
         let s = (p.orientation_share * nm / no).sqrt();
         ops.extend(
-            o1.into_iter()
-                .zip(o2)
+            s1.orient
+                .iter()
+                .zip(&s2.orient)
                 .map(|(x, y)| (x * faer::Scale(s), y * faer::Scale(s))),
         );
     }
+    let (u1, u2) = (&s1.prepared.unit, &s2.prepared.unit);
     let c = solve_fmap(
-        a1.as_ref(),
-        a2.as_ref(),
+        s1.coefs.as_ref(),
+        s2.coefs.as_ref(),
         &u1.evals[..k],
         &u2.evals[..k],
         &ops,
@@ -166,15 +266,34 @@ pub(super) fn auto_match(
     p: &AutoMatchParams,
     a: &AnchoredMatchParams,
 ) -> Result<Auto, AppsError> {
+    let [s1, s2] = on_both(|i| AutoShape::new(meshes[i], bases[i], k, p, a));
+    let (s1, s2) = (s1?, s2?);
+    auto_match_prepared(meshes, bases, [&s1, &s2], p, a)
+}
+
+/// [`auto_match`] with both shapes' [`AutoShape`] parts built.
+pub(super) fn auto_match_prepared(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    shapes: [&AutoShape; 2],
+    p: &AutoMatchParams,
+    a: &AnchoredMatchParams,
+) -> Result<Auto, AppsError> {
     if p.landmarks == 0 && p.rounds > 0 {
         return Err(AppsError::InvalidParameter {
             name: "auto.landmarks",
             reason: "0: the anchored rounds need at least one landmark".into(),
         });
     }
-    let (c0, p2p0) = landmark_free_fmap(meshes, bases, k, p, a)?;
-    let all: Vec<usize> = (0..meshes[1].n_vertices()).collect();
-    let spread = crate::sample::farthest_points(meshes[1].positions(), &all, 0, p.landmarks);
+    let k = shapes[0].k;
+    if shapes[1].k != k {
+        return Err(AppsError::InvalidParameter {
+            name: "auto shapes",
+            reason: format!("built for maps of size {k} and {}", shapes[1].k),
+        });
+    }
+    let (c0, p2p0) = landmark_free_fmap(shapes, p)?;
+    let spread = &shapes[1].spread;
     let pick = |p2p: &[usize]| -> Vec<[u32; 2]> {
         spread.iter().map(|&v| [p2p[v] as u32, v as u32]).collect()
     };
@@ -185,35 +304,24 @@ pub(super) fn auto_match(
     // image, and the first seed's orientation is the better founded
     let mut seeds = vec![pick(&p2p0)];
     if p.extremities >= 3 && p.rounds > 0 {
-        seeds.push(matched_extremities(
-            meshes,
-            bases,
-            p.extremities,
-            a.distance_time_factor,
-        )?);
+        seeds.push(matched_extremities(shapes));
     }
-    let judge = if seeds.len() > 1 {
-        Some(Distortion::new(
-            meshes,
-            bases,
-            &spread,
-            a.distance_time_factor,
-        )?)
-    } else {
-        None
-    };
+    let judged = seeds.len() > 1;
+    let prepared = [Some(&shapes[0].prepared), Some(&shapes[1].prepared)];
     let mut best: Option<((f64, f64), Auto)> = None;
     for seed in seeds {
         let (mut c, mut p2p, mut check) = (c0.clone(), p2p0.clone(), None);
         for round in 0..p.rounds {
             let landmarks = if round == 0 { seed.clone() } else { pick(&p2p) };
-            let (_, fmap, map, round_check) =
-                super::anchored::anchored_match(meshes, bases, &landmarks, k, a)?;
+            let (_, fmap, map, round_check) = super::anchored::anchored_match_prepared(
+                meshes, bases, prepared, &landmarks, k, a,
+            )?;
             (c, p2p, check) = (fmap, map, Some(round_check));
         }
-        let score = match &judge {
-            Some(j) => j.of(&p2p)?,
-            None => (0.0, 0.0),
+        let score = if judged {
+            distortion(meshes[0], shapes, &p2p)?
+        } else {
+            (0.0, 0.0)
         };
         let better = match &best {
             None => true,
@@ -235,81 +343,35 @@ pub(super) fn auto_match(
 /// ([`distance_orientation`]), positive for a map that keeps left and
 /// right and negative for a mirror image. A map that swaps parts (head
 /// and feet) distorts the distances; the judge between seeds.
-struct Distortion {
-    mesh_1: cqhb_mesh::TriMesh,
-    geo_1: HeatGeodesics,
-    scale_1: f64,
-    spread: Vec<usize>,
-    /// $d_2(v_a, v_b)$ ÷ √area, column $a$.
-    d_2: Vec<Vec<f64>>,
-    /// The pairs $(a, b)$, $a < b$, and $o^2_{ab}(v_c)$ (pair, c).
-    pairs: Vec<[usize; 2]>,
-    o_2: Vec<Vec<f64>>,
-}
-
-impl Distortion {
-    fn new(
-        meshes: [&cqhb_mesh::TriMesh; 2],
-        bases: [&SpectralBasis; 2],
-        spread: &[usize],
-        time_factor: f64,
-    ) -> Result<Self, AppsError> {
-        let hp = HeatParams {
-            time_factor,
-            ..HeatParams::default()
-        };
-        let [g1, g2] = on_both(|i| HeatGeodesics::new(meshes[i], &bases[i].laplacian, &hp));
-        let (geo_1, geo_2) = (g1?, g2?);
-        let s2 = 1.0 / bases[1].laplacian.mass.total().sqrt();
-        let d = geo_2.distances(spread)?;
-        let d_2 = (0..spread.len())
-            .map(|a| spread.iter().map(|&v| s2 * d[(v, a)]).collect())
-            .collect();
-        let l = spread.len();
-        let pairs: Vec<[usize; 2]> = (0..l)
-            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
-            .collect();
-        let o = distance_orientation(meshes[1], finite(d).as_ref(), &pairs)?;
-        let o_2 = (0..pairs.len())
-            .map(|q| spread.iter().map(|&v| o[(v, q)]).collect())
-            .collect();
-        Ok(Self {
-            mesh_1: meshes[0].clone(),
-            geo_1,
-            scale_1: 1.0 / bases[0].laplacian.mass.total().sqrt(),
-            spread: spread.to_vec(),
-            d_2,
-            pairs,
-            o_2,
-        })
+fn distortion(
+    mesh_1: &cqhb_mesh::TriMesh,
+    shapes: [&AutoShape; 2],
+    p2p_21: &[usize],
+) -> Result<(f64, f64), AppsError> {
+    let [s1, s2] = shapes;
+    let images: Vec<usize> = s2.spread.iter().map(|&v| p2p_21[v]).collect();
+    let d = finite(s1.prepared.geodesics.distances(&images)?);
+    let (mut err, mut total) = (0.0, 0.0);
+    for a in 0..images.len() {
+        for b in a + 1..images.len() {
+            err += (s1.scale * d[(images[b], a)] - s2.spread_d[a][b]).abs();
+            total += s2.spread_d[a][b];
+        }
     }
-
-    /// (distortion, orientation agreement) of `p2p_21`.
-    fn of(&self, p2p_21: &[usize]) -> Result<(f64, f64), AppsError> {
-        let images: Vec<usize> = self.spread.iter().map(|&v| p2p_21[v]).collect();
-        let d = finite(self.geo_1.distances(&images)?);
-        let (mut err, mut total) = (0.0, 0.0);
-        for a in 0..images.len() {
-            for b in a + 1..images.len() {
-                err += (self.scale_1 * d[(images[b], a)] - self.d_2[a][b]).abs();
-                total += self.d_2[a][b];
+    let o_1 = distance_orientation(mesh_1, d.as_ref(), &s2.spread_pairs)?;
+    let (mut agree, mut count) = (0.0, 0usize);
+    for (q, &[a, b]) in s2.spread_pairs.iter().enumerate() {
+        for (c, &v) in images.iter().enumerate() {
+            if c != a && c != b {
+                agree += s2.spread_o[q][c] * o_1[(v, q)];
+                count += 1;
             }
         }
-        let o_1 = distance_orientation(&self.mesh_1, d.as_ref(), &self.pairs)?;
-        let (mut agree, mut count) = (0.0, 0usize);
-        for (q, &[a, b]) in self.pairs.iter().enumerate() {
-            for (c, &v) in images.iter().enumerate() {
-                if c != a && c != b {
-                    agree += self.o_2[q][c] * o_1[(v, q)];
-                    count += 1;
-                }
-            }
-        }
-        Ok((
-            err / total.max(f64::MIN_POSITIVE),
-            agree / count.max(1) as f64,
-        ))
     }
+    Ok((
+        err / total.max(f64::MIN_POSITIVE),
+        agree / count.max(1) as f64,
+    ))
 }
 
 /// `d` with unreachable (infinite) distances set to 0.
@@ -325,18 +387,13 @@ fn finite(mut d: Mat<f64>) -> Mat<f64> {
 }
 
 /// `count` geodesic farthest points of a shape (the first the farthest from
-/// vertex 0) and the distances from them ÷ √area ($n\times$ count).
+/// vertex 0) and the distances from them times `scale` (÷ √area;
+/// $n\times$ count).
 fn extremities(
-    mesh: &cqhb_mesh::TriMesh,
-    basis: &SpectralBasis,
+    geo: &HeatGeodesics,
+    scale: f64,
     count: usize,
-    time_factor: f64,
 ) -> Result<(Vec<usize>, Mat<f64>), AppsError> {
-    let hp = HeatParams {
-        time_factor,
-        ..HeatParams::default()
-    };
-    let geo = HeatGeodesics::new(mesh, &basis.laplacian, &hp)?;
     let argmax = |d: &[f64]| {
         d.iter()
             .enumerate()
@@ -362,10 +419,9 @@ fn extremities(
         }
     }
     let mut d = geo.distances(&points)?;
-    let s = 1.0 / basis.laplacian.mass.total().sqrt();
     for j in 0..d.ncols() {
         for x in d.col_as_slice_mut(j) {
-            *x = if x.is_finite() { *x * s } else { 0.0 };
+            *x = if x.is_finite() { *x * scale } else { 0.0 };
         }
     }
     Ok((points, d))
@@ -375,22 +431,8 @@ fn extremities(
 /// best preserves their geodesic distances (every permutation), left and
 /// right told apart by the orientation of pairs of distances at the other
 /// extremities: `[vertex of 1, vertex of 2]` pairs.
-fn matched_extremities(
-    meshes: [&cqhb_mesh::TriMesh; 2],
-    bases: [&SpectralBasis; 2],
-    count: usize,
-    time_factor: f64,
-) -> Result<Vec<[u32; 2]>, AppsError> {
-    let [e1, e2] = on_both(|i| -> Result<_, AppsError> {
-        let (points, d) = extremities(meshes[i], bases[i], count, time_factor)?;
-        let l = points.len();
-        let pairs: Vec<[usize; 2]> = (0..l)
-            .flat_map(|a| (a + 1..l).map(move |b| [a, b]))
-            .collect();
-        let o = distance_orientation(meshes[i], d.as_ref(), &pairs)?;
-        Ok((points, d, pairs, o))
-    });
-    let ((p1, d1, pairs1, o1), (p2, d2, pairs2, o2)) = (e1?, e2?);
+fn matched_extremities(shapes: [&AutoShape; 2]) -> Vec<[u32; 2]> {
+    let [(p1, d1, pairs1, o1), (p2, d2, pairs2, o2)] = shapes.map(|s| &s.extremities);
     let l = p1.len().min(p2.len());
     // o_ab at vertex v, for any order of a, b (o_ba = −o_ab)
     let orient = |o: &Mat<f64>, pairs: &[[usize; 2]], a: usize, b: usize, v: usize| {
@@ -436,7 +478,7 @@ fn matched_extremities(
             _ => Some(s),
         })
         .expect("at least one assignment");
-    Ok((0..l).map(|a| [p1[pi[a]] as u32, p2[a] as u32]).collect())
+    (0..l).map(|a| [p1[pi[a]] as u32, p2[a] as u32]).collect()
 }
 
 /// Calls `f` with every permutation of `v[k..]` (Heap-free recursion by

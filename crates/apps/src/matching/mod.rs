@@ -8,7 +8,7 @@ pub mod anchored;
 pub mod auto;
 
 pub use anchored::AnchoredMatchParams;
-pub use auto::AutoMatchParams;
+pub use auto::{AutoMatchParams, AutoShape};
 
 use std::time::Instant;
 
@@ -256,15 +256,56 @@ pub fn match_meshes(
     }
     let t = Instant::now();
     let (initial, fmap_12, p2p_21, check) = if params.method == MatchMethod::Auto {
-        let (c0, c, p2p, check) =
-            auto::auto_match(meshes, [b1, b2], params.k, &params.auto, &params.anchored)?;
-        (c0, c, p2p, check)
+        auto::auto_match(meshes, [b1, b2], params.k, &params.auto, &params.anchored)?
     } else {
         let (c0, c, p2p, check) =
             anchored::anchored_match(meshes, [b1, b2], pairs, params.k, &params.anchored)?;
         (c0, c, p2p, Some(check))
     };
-    Ok(Match {
+    Ok(auto_or_anchored(initial, fmap_12, p2p_21, check, t))
+}
+
+/// [`match_meshes`] with [`MatchMethod::Auto`] on shapes whose
+/// [`AutoShape`] parts are already built (`AutoShape::new(mesh, basis,
+/// params.k, &params.auto, &params.anchored)`): a collection builds them
+/// once per shape, not once per pair. The same map as [`match_meshes`].
+///
+/// # Errors
+/// As [`match_meshes`]; [`AppsError::InvalidParameter`] when the shapes
+/// were built for another `params.k`.
+pub fn match_prepared(
+    meshes: [&cqhb_mesh::TriMesh; 2],
+    bases: [&SpectralBasis; 2],
+    shapes: [&AutoShape; 2],
+    params: &MatchParams,
+) -> Result<Match, AppsError> {
+    check_inputs(bases[0], bases[1], &[[0, 0]], params.k)?;
+    if shapes.iter().any(|s| s.k() != params.k) {
+        return Err(AppsError::InvalidParameter {
+            name: "k",
+            reason: format!(
+                "{}: the shapes were built for {} and {}",
+                params.k,
+                shapes[0].k(),
+                shapes[1].k()
+            ),
+        });
+    }
+    let t = Instant::now();
+    let (initial, fmap_12, p2p_21, check) =
+        auto::auto_match_prepared(meshes, bases, shapes, &params.auto, &params.anchored)?;
+    Ok(auto_or_anchored(initial, fmap_12, p2p_21, check, t))
+}
+
+/// The [`Match`] of the anchored and automatic methods.
+fn auto_or_anchored(
+    initial: Mat<f64>,
+    fmap_12: Mat<f64>,
+    p2p_21: Vec<usize>,
+    check: Option<RefinementCheck>,
+    t: Instant,
+) -> Match {
+    Match {
         p2p_21,
         fmap_12,
         refinement: check,
@@ -277,7 +318,7 @@ pub fn match_meshes(
             fmap: 0.0,
             refine: t.elapsed().as_secs_f64(),
         },
-    })
+    }
 }
 
 fn check_inputs(
