@@ -99,8 +99,8 @@ pub fn dissimilarity_matrix_with_progress(
 /// no points are given. For the pair $(i, j)$, $j$ is matched onto $i$ and
 /// `points` farthest-point vertices of shape $j$ with their images couple
 /// the first `coupling_k_prime` eigenpairs of each basis. `bases` must hold
-/// the matcher's eigenpairs ([`AnchoredMatchParams`](crate::matching::AnchoredMatchParams)'s
-/// `k_final`) and `meshes` be theirs.
+/// the matcher's eigenpairs ([`AutoSimilarity::eigenpairs`]) and `meshes`
+/// be theirs.
 ///
 /// # Errors
 /// As [`dissimilarity_matrix`], and the matcher's errors.
@@ -163,9 +163,20 @@ pub fn auto_dissimilarity_matrix_with_progress(
 
 /// How [`auto_dissimilarity_matrix_with_progress`] finds and uses the
 /// correspondences.
+///
+/// The default matcher is the automatic one without its anchored rounds
+/// ([`AutoMatchParams::rounds`](crate::matching::AutoMatchParams) = 0):
+/// the $k\times k$ map of wave kernel signatures with orientation
+/// operators and its nearest neighbours, about a tenth of the cost of a
+/// refined map. The paper's promise is similarity from a small number of
+/// *inaccurate* correspondences, and the coupling only asks them to put
+/// each point on the right part of the other shape; on TOSCA the refined
+/// maps rank the collection no better (`docs/FIGURES.md`, Fig. 9).
 #[derive(Debug, Clone, PartialEq)]
 pub struct AutoSimilarity {
-    /// The matcher's parameters (its method is set to `Auto`).
+    /// The matcher's parameters (its method is set to `Auto`). Default
+    /// [`MatchParams::default`](crate::matching::MatchParams) with no
+    /// anchored rounds.
     pub matching: crate::matching::MatchParams,
     /// Correspondences per pair. Default 25 (the landmark version's).
     pub points: usize,
@@ -173,10 +184,26 @@ pub struct AutoSimilarity {
     pub coupling_k_prime: usize,
 }
 
+impl AutoSimilarity {
+    /// The eigenpairs each basis needs: the coupling's $k'$, and the
+    /// matcher's: its signatures span the spectrum `cqhb match --auto`
+    /// computes (its ZoomOut's $k_{\text{final}}$, 100), with or without
+    /// the rounds that refine to it, so that the first map is that of
+    /// the matcher.
+    pub fn eigenpairs(&self) -> usize {
+        let m = &self.matching;
+        self.coupling_k_prime
+            .max(m.k)
+            .max(m.anchored.zoomout.k_final)
+    }
+}
+
 impl Default for AutoSimilarity {
     fn default() -> Self {
+        let mut matching = crate::matching::MatchParams::default();
+        matching.auto.rounds = 0;
         Self {
-            matching: crate::matching::MatchParams::default(),
+            matching,
             points: 25,
             coupling_k_prime: 40,
         }

@@ -75,8 +75,7 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
     };
     if auto {
         // the matcher's eigenpairs; the coupling uses the first k' of them
-        let k_final = auto_params.matching.anchored.zoomout.k_final;
-        opts.params.basis.eigs.k = coupling_k_prime.max(k_final);
+        opts.params.basis.eigs.k = auto_params.eigenpairs();
         if let Some((name, m)) = refs
             .iter()
             .find(|(_, m)| m.n_vertices() < opts.params.basis.eigs.k)

@@ -274,29 +274,23 @@ fn landmark_distances(
 
 /// What the anchored matcher computes of one shape whatever the landmarks
 /// and the other shape: its unit-area basis and its heat-method geodesics
-/// (two sparse factorizations). Built once per shape when one shape is
-/// matched many times (the automatic matcher's rounds, a collection).
-#[derive(Debug)]
-pub(crate) struct Prepared {
-    pub(super) unit: UnitArea,
-    pub(super) geodesics: HeatGeodesics,
-}
+/// (two sparse factorizations). Given when one shape is matched many times
+/// (the automatic matcher's rounds, a collection); built per call
+/// otherwise.
+pub(super) type Prepared<'a> = (&'a UnitArea, &'a HeatGeodesics);
 
-impl Prepared {
-    pub(super) fn new(
-        mesh: &cqhb_mesh::TriMesh,
-        basis: &SpectralBasis,
-        time_factor: f64,
-    ) -> Result<Self, AppsError> {
-        let hp = HeatParams {
-            time_factor,
-            ..HeatParams::default()
-        };
-        Ok(Self {
-            unit: unit_area(basis),
-            geodesics: HeatGeodesics::new(mesh, &basis.laplacian, &hp)?,
-        })
-    }
+/// The heat-method geodesics the anchored matcher measures landmark
+/// distances with ([`AnchoredMatchParams::distance_time_factor`]).
+pub(super) fn heat_geodesics(
+    mesh: &cqhb_mesh::TriMesh,
+    basis: &SpectralBasis,
+    time_factor: f64,
+) -> Result<HeatGeodesics, AppsError> {
+    let hp = HeatParams {
+        time_factor,
+        ..HeatParams::default()
+    };
+    HeatGeodesics::new(mesh, &basis.laplacian, &hp)
 }
 
 /// What the matcher needs of one shape, computed for the two shapes on two
@@ -323,20 +317,21 @@ impl Shape {
     fn new(
         mesh: &cqhb_mesh::TriMesh,
         basis: &SpectralBasis,
-        prepared: Option<&Prepared>,
+        prepared: Option<Prepared<'_>>,
         landmarks: &[usize],
         k: usize,
         p: &AnchoredMatchParams,
     ) -> Result<Self, AppsError> {
-        let built;
-        let prepared = match prepared {
-            Some(q) => q,
+        let (unit, distances) = match prepared {
+            Some((unit, geo)) => (unit.clone(), landmark_distances(geo, basis, landmarks)?),
             None => {
-                built = Prepared::new(mesh, basis, p.distance_time_factor)?;
-                &built
+                let geo = heat_geodesics(mesh, basis, p.distance_time_factor)?;
+                (
+                    unit_area(basis),
+                    landmark_distances(&geo, basis, landmarks)?,
+                )
             }
         };
-        let unit = prepared.unit.clone();
         let (descriptors, n_wks) = self::descriptors(&unit, landmarks, p);
         let coefs = unit.project(k, &descriptors);
         let coefs_final = unit.project(p.zoomout.k_final, &descriptors);
@@ -349,7 +344,6 @@ impl Shape {
         } else {
             Vec::new()
         };
-        let distances = landmark_distances(&prepared.geodesics, basis, landmarks)?;
         let orientations = if p.orientation_share > 0.0 {
             let l = distances.ncols().min(ORIENTATION_LANDMARKS);
             let cols: Vec<usize> = (0..l).map(|i| i * distances.ncols() / l.max(1)).collect();
@@ -421,7 +415,7 @@ pub(super) fn anchored_match(
 pub(super) fn anchored_match_prepared(
     meshes: [&cqhb_mesh::TriMesh; 2],
     bases: [&SpectralBasis; 2],
-    prepared: [Option<&Prepared>; 2],
+    prepared: [Option<Prepared<'_>>; 2],
     pairs: &[[u32; 2]],
     k: usize,
     p: &AnchoredMatchParams,

@@ -35,7 +35,9 @@
 
 use faer::Mat;
 
-use super::anchored::{AnchoredMatchParams, Prepared, descriptors, on_both};
+use super::anchored::{
+    AnchoredMatchParams, UnitArea, descriptors, heat_geodesics, on_both, unit_area,
+};
 use crate::error::AppsError;
 use crate::fmap::{
     FmapParams, multiplication_operators, orientation_operators, p2p_from_fmap, solve_fmap,
@@ -104,14 +106,16 @@ pub(super) type Auto = (
 );
 
 /// What the automatic matcher computes of one shape whatever the other:
-/// the anchored matcher's [`Prepared`] part (unit-area basis, geodesics),
-/// the descriptor seed's coefficients and operators, the extremities with
-/// their distances and orientations, and the judge's spread points with
-/// theirs. A collection builds it once per shape
+/// its unit-area basis, the descriptor seed's coefficients and operators
+/// and, when the matcher runs anchored rounds, its heat-method geodesics,
+/// the extremities with their distances and orientations, and the judge's
+/// spread points with theirs. A collection builds it once per shape
 /// ([`crate::matching::match_prepared`]); each pair then only solves.
 #[derive(Debug)]
 pub struct AutoShape {
-    prepared: Prepared,
+    unit: UnitArea,
+    /// The rounds' part (none without rounds).
+    rounds: Option<Rounds>,
     /// The initial map's size the operators are built for.
     k: usize,
     /// The signatures' coefficients in the first $k$ functions.
@@ -119,6 +123,12 @@ pub struct AutoShape {
     /// Multiplication and orientation operators of the signatures.
     mult: Vec<Mat<f64>>,
     orient: Vec<Mat<f64>>,
+}
+
+/// What the anchored rounds and the judge need of one shape.
+#[derive(Debug)]
+struct Rounds {
+    geodesics: HeatGeodesics,
     /// Extremities, distances from them ÷ √area ($n\times e$), their pairs
     /// $a < b$ and the orientations of the pairs' distances ($n\times$ pairs).
     extremities: (Vec<usize>, Mat<f64>, Vec<[usize; 2]>, Mat<f64>),
@@ -158,9 +168,8 @@ impl AutoShape {
                 ),
             });
         }
-        let prepared = Prepared::new(mesh, basis, a.distance_time_factor)?;
-        let unit = &prepared.unit;
-        let (f, _) = descriptors(unit, &[], a);
+        let unit = unit_area(basis);
+        let (f, _) = descriptors(&unit, &[], a);
         let phi = unit.phi.as_ref().subcols(0, k);
         let coefs = unit.project(k, &f);
         let mult = multiplication_operators(phi, &unit.mass, f.as_ref());
@@ -169,9 +178,38 @@ impl AutoShape {
         } else {
             Vec::new()
         };
+        let rounds = if p.rounds > 0 {
+            Some(Rounds::new(mesh, basis, p, a)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            unit,
+            rounds,
+            k,
+            coefs,
+            mult,
+            orient,
+        })
+    }
+
+    /// The map size the shape was built for.
+    pub fn k(&self) -> usize {
+        self.k
+    }
+}
+
+impl Rounds {
+    fn new(
+        mesh: &cqhb_mesh::TriMesh,
+        basis: &SpectralBasis,
+        p: &AutoMatchParams,
+        a: &AnchoredMatchParams,
+    ) -> Result<Self, AppsError> {
+        let geodesics = heat_geodesics(mesh, basis, a.distance_time_factor)?;
         let scale = 1.0 / basis.laplacian.mass.total().sqrt();
-        let geo = &prepared.geodesics;
-        let extremities = if p.extremities >= 3 && p.rounds > 0 {
+        let geo = &geodesics;
+        let extremities = if p.extremities >= 3 {
             let (points, d) = extremities(geo, scale, p.extremities)?;
             let pairs = pairs_of(points.len());
             let o = distance_orientation(mesh, d.as_ref(), &pairs)?;
@@ -191,11 +229,7 @@ impl AutoShape {
             .map(|q| spread.iter().map(|&v| o[(v, q)]).collect())
             .collect();
         Ok(Self {
-            prepared,
-            k,
-            coefs,
-            mult,
-            orient,
+            geodesics,
             extremities,
             spread,
             spread_d,
@@ -203,11 +237,6 @@ impl AutoShape {
             spread_o,
             scale,
         })
-    }
-
-    /// The map size the shape was built for.
-    pub fn k(&self) -> usize {
-        self.k
     }
 }
 
@@ -227,8 +256,12 @@ fn landmark_free_fmap(
     let k = shapes[0].k;
     let [s1, s2] = shapes;
     let norm2 = |ops: &[Mat<f64>]| ops.iter().map(|o| o.squared_norm_l2()).sum::<f64>();
-    let mut ops: Vec<(Mat<f64>, Mat<f64>)> =
-        s1.mult.iter().cloned().zip(s2.mult.iter().cloned()).collect();
+    let mut ops: Vec<(Mat<f64>, Mat<f64>)> = s1
+        .mult
+        .iter()
+        .cloned()
+        .zip(s2.mult.iter().cloned())
+        .collect();
     let (nm, no) = (norm2(&s2.mult), norm2(&s2.orient));
     if p.orientation_share > 0.0 && no > 0.0 {
         // scaled so that Σ‖O₂‖² is `orientation_share` × Σ‖M₂‖²
@@ -240,7 +273,7 @@ fn landmark_free_fmap(
                 .map(|(x, y)| (x * faer::Scale(s), y * faer::Scale(s))),
         );
     }
-    let (u1, u2) = (&s1.prepared.unit, &s2.prepared.unit);
+    let (u1, u2) = (&s1.unit, &s2.unit);
     let c = solve_fmap(
         s1.coefs.as_ref(),
         s2.coefs.as_ref(),
@@ -293,7 +326,11 @@ pub(super) fn auto_match_prepared(
         });
     }
     let (c0, p2p0) = landmark_free_fmap(shapes, p)?;
-    let spread = &shapes[1].spread;
+    let (Some(r1), Some(r2)) = (&shapes[0].rounds, &shapes[1].rounds) else {
+        // no rounds (the shapes were built without their part)
+        return Ok((c0.clone(), c0, p2p0, None));
+    };
+    let spread = &r2.spread;
     let pick = |p2p: &[usize]| -> Vec<[u32; 2]> {
         spread.iter().map(|&v| [p2p[v] as u32, v as u32]).collect()
     };
@@ -303,11 +340,14 @@ pub(super) fn auto_match_prepared(
     // (EXTREMITY_MARGIN): distances cannot tell a map from its mirror
     // image, and the first seed's orientation is the better founded
     let mut seeds = vec![pick(&p2p0)];
-    if p.extremities >= 3 && p.rounds > 0 {
-        seeds.push(matched_extremities(shapes));
+    if p.extremities >= 3 {
+        seeds.push(matched_extremities([r1, r2]));
     }
     let judged = seeds.len() > 1;
-    let prepared = [Some(&shapes[0].prepared), Some(&shapes[1].prepared)];
+    let prepared = [
+        Some((&shapes[0].unit, &r1.geodesics)),
+        Some((&shapes[1].unit, &r2.geodesics)),
+    ];
     let mut best: Option<((f64, f64), Auto)> = None;
     for seed in seeds {
         let (mut c, mut p2p, mut check) = (c0.clone(), p2p0.clone(), None);
@@ -319,7 +359,7 @@ pub(super) fn auto_match_prepared(
             (c, p2p, check) = (fmap, map, Some(round_check));
         }
         let score = if judged {
-            distortion(meshes[0], shapes, &p2p)?
+            distortion(meshes[0], [r1, r2], &p2p)?
         } else {
             (0.0, 0.0)
         };
@@ -345,12 +385,12 @@ pub(super) fn auto_match_prepared(
 /// and feet) distorts the distances; the judge between seeds.
 fn distortion(
     mesh_1: &cqhb_mesh::TriMesh,
-    shapes: [&AutoShape; 2],
+    shapes: [&Rounds; 2],
     p2p_21: &[usize],
 ) -> Result<(f64, f64), AppsError> {
     let [s1, s2] = shapes;
     let images: Vec<usize> = s2.spread.iter().map(|&v| p2p_21[v]).collect();
-    let d = finite(s1.prepared.geodesics.distances(&images)?);
+    let d = finite(s1.geodesics.distances(&images)?);
     let (mut err, mut total) = (0.0, 0.0);
     for a in 0..images.len() {
         for b in a + 1..images.len() {
@@ -431,7 +471,7 @@ fn extremities(
 /// best preserves their geodesic distances (every permutation), left and
 /// right told apart by the orientation of pairs of distances at the other
 /// extremities: `[vertex of 1, vertex of 2]` pairs.
-fn matched_extremities(shapes: [&AutoShape; 2]) -> Vec<[u32; 2]> {
+fn matched_extremities(shapes: [&Rounds; 2]) -> Vec<[u32; 2]> {
     let [(p1, d1, pairs1, o1), (p2, d2, pairs2, o2)] = shapes.map(|s| &s.extremities);
     let l = p1.len().min(p2.len());
     // o_ab at vertex v, for any order of a, b (o_ba = −o_ab)
