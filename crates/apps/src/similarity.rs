@@ -85,11 +85,12 @@ pub fn dissimilarity_matrix_with_progress(
             });
         }
     }
-    let corr_of = |i: usize, j: usize| -> Result<Vec<[u32; 2]>, AppsError> {
-        Ok(rows
-            .iter()
-            .map(|&r| [landmarks[i][r], landmarks[j][r]])
-            .collect())
+    let corr_of = |i: usize, j: usize| -> Result<Vec<Vec<[u32; 2]>>, AppsError> {
+        Ok(vec![
+            rows.iter()
+                .map(|&r| [landmarks[i][r], landmarks[j][r]])
+                .collect(),
+        ])
     };
     over_pairs(bases, &corr_of, params, progress)
 }
@@ -143,20 +144,29 @@ pub fn auto_dissimilarity_matrix_with_progress(
     })
     .into_iter()
     .collect::<Result<Vec<_>, _>>()?;
-    let corr_of = |i: usize, j: usize| -> Result<Vec<[u32; 2]>, AppsError> {
+    // `points` farthest-point vertices of shape `to` and their images on
+    // shape `onto`, as [vertex of onto, vertex of to]
+    let sampled = |onto: usize, to: usize| -> Result<Vec<[u32; 2]>, AppsError> {
         let m = crate::matching::match_prepared(
-            [meshes[i], meshes[j]],
-            [bases[i], bases[j]],
-            [&shapes[i], &shapes[j]],
+            [meshes[onto], meshes[to]],
+            [bases[onto], bases[to]],
+            [&shapes[onto], &shapes[to]],
             &params_match,
         )?;
-        let all: Vec<usize> = (0..meshes[j].n_vertices()).collect();
+        let all: Vec<usize> = (0..meshes[to].n_vertices()).collect();
         Ok(
-            crate::sample::farthest_points(meshes[j].positions(), &all, 0, auto.points)
+            crate::sample::farthest_points(meshes[to].positions(), &all, 0, auto.points)
                 .into_iter()
                 .map(|v| [m.p2p_21[v] as u32, v as u32])
                 .collect(),
         )
+    };
+    let corr_of = |i: usize, j: usize| -> Result<Vec<Vec<[u32; 2]>>, AppsError> {
+        let mut attempts = vec![sampled(i, j)?];
+        if auto.both_directions {
+            attempts.push(sampled(j, i)?.into_iter().map(|[a, b]| [b, a]).collect());
+        }
+        Ok(attempts)
     };
     over_pairs(&coupling, &corr_of, params, progress)
 }
@@ -182,6 +192,12 @@ pub struct AutoSimilarity {
     pub points: usize,
     /// Eigenpairs per shape the coupling uses. Default 40.
     pub coupling_k_prime: usize,
+    /// Match each pair both ways ($j$ onto $i$ and $i$ onto $j$), couple
+    /// from each, and keep the lower ratio. Default true: a failed map can
+    /// only make two shapes look less alike (correspondences on the wrong
+    /// parts do not diagonalize), so the better of two independent tries
+    /// is the closer estimate of the pair's dissimilarity.
+    pub both_directions: bool,
 }
 
 impl AutoSimilarity {
@@ -206,16 +222,18 @@ impl Default for AutoSimilarity {
             matching,
             points: 25,
             coupling_k_prime: 40,
+            both_directions: true,
         }
     }
 }
 
-/// Every pair $i < j$ coupled from `corr_of(i, j)` (`[vertex of i, vertex
-/// of j]`), on `params.threads` threads: the symmetric matrix of the
-/// mean off/diag ratios.
+/// Every pair $i < j$ coupled from each correspondence set of `corr_of(i,
+/// j)` (`[vertex of i, vertex of j]`), on `params.threads` threads: the
+/// symmetric matrix of the mean off/diag ratios, the least over the sets
+/// (a pair is unconverged when any of its couplings is).
 fn over_pairs(
     bases: &[&SpectralBasis],
-    corr_of: &(dyn Fn(usize, usize) -> Result<Vec<[u32; 2]>, AppsError> + Sync),
+    corr_of: &(dyn Fn(usize, usize) -> Result<Vec<Vec<[u32; 2]>>, AppsError> + Sync),
     params: &SimilarityParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
@@ -232,20 +250,30 @@ fn over_pairs(
                 loop {
                     let p = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&(i, j)) = pairs.get(p) else { break };
-                    let coupled = corr_of(i, j).and_then(|pairs| {
-                        let corr = Correspondence {
-                            source: 0,
-                            target: 1,
-                            pairs,
-                        };
-                        couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true)
-                    });
-                    match coupled {
-                        Ok(c) => {
+                    let coupled = corr_of(i, j).and_then(|attempts| {
+                        let mut best = (f64::INFINITY, true, 0.0);
+                        for pairs in attempts {
+                            let corr = Correspondence {
+                                source: 0,
+                                target: 1,
+                                pairs,
+                            };
+                            let c =
+                                couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true)?;
                             let d =
                                 0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
+                            best = (
+                                best.0.min(d),
+                                best.1 && c.info.converged,
+                                best.2 + c.info.timings.optimize,
+                            );
+                        }
+                        Ok(best)
+                    });
+                    match coupled {
+                        Ok((d, converged, secs)) => {
                             if let Ok(mut r) = results.lock() {
-                                r.push((i, j, d, c.info.converged, c.info.timings.optimize));
+                                r.push((i, j, d, converged, secs));
                                 progress(r.len(), pairs.len());
                             }
                         }
