@@ -69,6 +69,30 @@ pub fn dissimilarity_matrix_with_progress(
     params: &SimilarityParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    let pairs = all_pairs(bases.len());
+    let on_pair = |_: &PairResult, done: usize, total: usize| progress(done, total);
+    let job = PairJob {
+        pairs: &pairs,
+        on_pair: &on_pair,
+    };
+    let results = landmark_pair_dissimilarities(bases, landmarks, rows, params, &job)?;
+    Ok(assemble(bases.len(), &results))
+}
+
+/// The dissimilarities of the pairs `job.pairs` of the collection of
+/// [`dissimilarity_matrix`] (landmark rows `rows` couple each pair), each
+/// reported to `job.on_pair` as it finishes; in the order of `job.pairs`.
+///
+/// # Errors
+/// As [`dissimilarity_matrix`], and [`AppsError::InvalidParameter`] for a
+/// pair that is not $i < j < N$.
+pub fn landmark_pair_dissimilarities(
+    bases: &[&SpectralBasis],
+    landmarks: &[Vec<u32>],
+    rows: &[usize],
+    params: &SimilarityParams,
+    job: &PairJob<'_>,
+) -> Result<Vec<PairResult>, AppsError> {
     let n = bases.len();
     if landmarks.len() != n {
         return Err(AppsError::InvalidParameter {
@@ -90,7 +114,7 @@ pub fn dissimilarity_matrix_with_progress(
             .map(|&r| [landmarks[i][r], landmarks[j][r]])
             .collect())
     };
-    over_pairs(bases, &corr_of, params, progress)
+    over_pairs(bases, &corr_of, params, job)
 }
 
 /// The collection's matrix with each pair's correspondences from the
@@ -110,6 +134,30 @@ pub fn auto_dissimilarity_matrix_with_progress(
     params: &SimilarityParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    let pairs = all_pairs(bases.len());
+    let on_pair = |_: &PairResult, done: usize, total: usize| progress(done, total);
+    let job = PairJob {
+        pairs: &pairs,
+        on_pair: &on_pair,
+    };
+    let results = auto_pair_dissimilarities(meshes, bases, auto, params, &job)?;
+    Ok(assemble(bases.len(), &results))
+}
+
+/// The dissimilarities of the pairs `job.pairs` of the collection of
+/// [`auto_dissimilarity_matrix_with_progress`], each reported to
+/// `job.on_pair` as it finishes; in the order of `job.pairs`.
+///
+/// # Errors
+/// As [`auto_dissimilarity_matrix_with_progress`], and
+/// [`AppsError::InvalidParameter`] for a pair that is not $i < j < N$.
+pub fn auto_pair_dissimilarities(
+    meshes: &[&cqhb_mesh::TriMesh],
+    bases: &[&SpectralBasis],
+    auto: &AutoSimilarity,
+    params: &SimilarityParams,
+    job: &PairJob<'_>,
+) -> Result<Vec<PairResult>, AppsError> {
     if meshes.len() != bases.len() || auto.points == 0 {
         return Err(AppsError::InvalidParameter {
             name: "auto similarity",
@@ -146,7 +194,7 @@ pub fn auto_dissimilarity_matrix_with_progress(
                 .collect(),
         )
     };
-    over_pairs(&coupling, &corr_of, params, progress)
+    over_pairs(&coupling, &corr_of, params, job)
 }
 
 /// How [`auto_dissimilarity_matrix_with_progress`] finds and uses the
@@ -171,19 +219,138 @@ impl Default for AutoSimilarity {
     }
 }
 
-/// Every pair $i < j$ coupled from `corr_of(i, j)` (`[vertex of i, vertex
-/// of j]`), on `params.threads` threads: the symmetric matrix of the
-/// mean off/diag ratios.
+/// One pair's result: $d_{ij}$ and how its coupling went.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairResult {
+    /// The first shape, $i < j$.
+    pub i: usize,
+    /// The second shape.
+    pub j: usize,
+    /// $d_{ij}$, the mean off/diag ratio of the two coupled bases.
+    pub dissimilarity: f64,
+    /// Whether the coupling's optimizer converged (else its best point is used).
+    pub converged: bool,
+    /// The optimizer's seconds.
+    pub optimize_seconds: f64,
+}
+
+/// Which pairs to compute, and who hears of each one finished.
+#[derive(Clone, Copy)]
+pub struct PairJob<'a> {
+    /// The pairs $(i, j)$, $i < j$, each at most once.
+    pub pairs: &'a [(usize, usize)],
+    /// Called from the worker threads after each pair with the result, the
+    /// number of pairs of the job finished so far and their total.
+    pub on_pair: &'a (dyn Fn(&PairResult, usize, usize) + Sync),
+}
+
+impl std::fmt::Debug for PairJob<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PairJob")
+            .field("pairs", &self.pairs.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// Every pair $i < j < n$, in lexicographic order: the upper triangle row
+/// by row, pair number $p$ of a collection of $n$ shapes.
+pub fn all_pairs(n: usize) -> Vec<(usize, usize)> {
+    (0..n)
+        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+        .collect()
+}
+
+/// One of `count` disjoint sets of the pairs of a collection, numbered from
+/// 0 (as Slurm's `SLURM_ARRAY_TASK_ID` and Kubernetes'
+/// `JOB_COMPLETION_INDEX` are): shard `index` holds the pairs whose number
+/// in [`all_pairs`] is `index` modulo `count`. The shards cover every
+/// pair exactly once; their sizes differ by at most one, and since pair
+/// numbers run row by row, every shard samples every part of the
+/// collection (no shard gets all the pairs of the largest meshes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    index: usize,
+    count: usize,
+}
+
+impl Shard {
+    /// Shard `index` of `count` (`index < count`).
+    ///
+    /// # Errors
+    /// [`AppsError::InvalidParameter`] unless `index < count`.
+    pub fn new(index: usize, count: usize) -> Result<Self, AppsError> {
+        if index >= count {
+            return Err(AppsError::InvalidParameter {
+                name: "shard",
+                reason: format!(
+                    "shard {index} of {count}: shards are numbered 0 to {}",
+                    count.saturating_sub(1)
+                ),
+            });
+        }
+        Ok(Self { index, count })
+    }
+
+    /// The whole collection: shard 0 of 1.
+    pub fn whole() -> Self {
+        Self { index: 0, count: 1 }
+    }
+
+    /// Its number, from 0.
+    pub fn index(self) -> usize {
+        self.index
+    }
+
+    /// The number of shards.
+    pub fn count(self) -> usize {
+        self.count
+    }
+
+    /// Its pairs of a collection of `n` shapes, in lexicographic order.
+    pub fn pairs(self, n: usize) -> Vec<(usize, usize)> {
+        all_pairs(n)
+            .into_iter()
+            .skip(self.index)
+            .step_by(self.count)
+            .collect()
+    }
+}
+
+/// The symmetric $N\times N$ matrix of `results` (zero where no pair is
+/// given, the diagonal included) and what they report.
+pub fn assemble(n: usize, results: &[PairResult]) -> (Mat<f64>, SimilarityInfo) {
+    let mut m = Mat::zeros(n, n);
+    let mut info = SimilarityInfo::default();
+    let mut sorted: Vec<&PairResult> = results.iter().collect();
+    sorted.sort_by_key(|r| (r.i, r.j));
+    for r in sorted {
+        m[(r.i, r.j)] = r.dissimilarity;
+        m[(r.j, r.i)] = r.dissimilarity;
+        info.optimize_seconds += r.optimize_seconds;
+        if !r.converged {
+            info.unconverged.push((r.i, r.j));
+        }
+    }
+    (m, info)
+}
+
+/// The pairs `job.pairs`, each coupled from `corr_of(i, j)` (`[vertex of
+/// i, vertex of j]`), on `params.threads` threads; results in the order of
+/// `job.pairs`.
 fn over_pairs(
     bases: &[&SpectralBasis],
     corr_of: &(dyn Fn(usize, usize) -> Result<Vec<[u32; 2]>, AppsError> + Sync),
     params: &SimilarityParams,
-    progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    job: &PairJob<'_>,
+) -> Result<Vec<PairResult>, AppsError> {
     let n = bases.len();
-    let pairs: Vec<(usize, usize)> = (0..n)
-        .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-        .collect();
+    let pairs = job.pairs;
+    if let Some(&(i, j)) = pairs.iter().find(|&&(i, j)| !(i < j && j < n)) {
+        return Err(AppsError::InvalidParameter {
+            name: "pairs",
+            reason: format!("({i}, {j}) is not a pair i < j of {n} shapes"),
+        });
+    }
     let results = Mutex::new(Vec::with_capacity(pairs.len()));
     let next = AtomicUsize::new(0);
     let first_error = Mutex::new(None::<AppsError>);
@@ -203,11 +370,17 @@ fn over_pairs(
                     });
                     match coupled {
                         Ok(c) => {
-                            let d =
-                                0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
-                            if let Ok(mut r) = results.lock() {
-                                r.push((i, j, d, c.info.converged, c.info.timings.optimize));
-                                progress(r.len(), pairs.len());
+                            let r = PairResult {
+                                i,
+                                j,
+                                dissimilarity: 0.5
+                                    * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]),
+                                converged: c.info.converged,
+                                optimize_seconds: c.info.timings.optimize,
+                            };
+                            if let Ok(mut done) = results.lock() {
+                                done.push((p, r));
+                                (job.on_pair)(&r, done.len(), pairs.len());
                             }
                         }
                         Err(e) => {
@@ -224,19 +397,9 @@ fn over_pairs(
     if let Some(e) = first_error.into_inner().ok().flatten() {
         return Err(e);
     }
-    let mut m = Mat::zeros(n, n);
-    let mut info = SimilarityInfo::default();
     let mut results = results.into_inner().unwrap_or_default();
-    results.sort_by_key(|r| (r.0, r.1));
-    for (i, j, d, converged, secs) in results {
-        m[(i, j)] = d;
-        m[(j, i)] = d;
-        info.optimize_seconds += secs;
-        if !converged {
-            info.unconverged.push((i, j));
-        }
-    }
-    Ok((m, info))
+    results.sort_by_key(|r| r.0);
+    Ok(results.into_iter().map(|(_, r)| r).collect())
 }
 
 /// Nearest-neighbour retrieval accuracy: the fraction of shapes whose

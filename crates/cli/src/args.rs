@@ -570,7 +570,7 @@ pub struct EditArgs {
 #[derive(Debug, Args)]
 pub struct SimilarityArgs {
     /// The collection.
-    #[arg(required = true, num_args = 2..)]
+    #[arg(required_unless_present = "merge", num_args = 2..)]
     pub meshes: Vec<PathBuf>,
     /// One index list per mesh, line-aligned across meshes (TOSCA's .vts),
     /// in the order of the meshes. Without them every pair is coupled from
@@ -585,11 +585,58 @@ pub struct SimilarityArgs {
     /// with their automatic matches.
     #[arg(long, default_value_t = 25)]
     pub points: usize,
+    /// Keep each mesh's eigenbasis in this folder (created if missing),
+    /// keyed by a hash of the mesh file and every parameter of the basis,
+    /// and reuse it in later runs and other shards.
+    #[arg(long, value_name = "DIR")]
+    pub cache: Option<PathBuf>,
+    /// Compute only shard I of N (0-based: 0 ≤ I < N, as Slurm's
+    /// SLURM_ARRAY_TASK_ID and Kubernetes' JOB_COMPLETION_INDEX count): the
+    /// pairs numbered I mod N, into --out as shard.json and values.npy, for
+    /// --merge.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Assemble the matrix from the folders of `--shard I/N` runs (all N of
+    /// them, each once) instead of computing; no meshes are read.
+    #[arg(
+        long,
+        value_name = "DIR",
+        num_args = 1..,
+        conflicts_with_all = ["meshes", "landmarks", "cache", "shard"]
+    )]
+    pub merge: Vec<PathBuf>,
     #[command(flatten)]
     pub options: CoupleOptions,
-    /// Output folder: dissimilarity.npy, dissimilarity.csv, similarity.json.
+    /// Output folder: dissimilarity.npy, dissimilarity.csv, similarity.json
+    /// (with --shard: shard.json, values.npy). A killed run restarted with
+    /// the same --out and inputs resumes from the pairs it had finished.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+/// `I/N` of `--shard`.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("{s:?}: expected I/N, e.g. 0/4"))?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?}: I is not a whole number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?}: N is not a whole number"))?;
+    if n == 0 {
+        return Err(format!("{s:?}: N must be at least 1"));
+    }
+    if i >= n {
+        return Err(format!(
+            "{s:?}: shards are numbered from 0, so I must be below N (0 to {})",
+            n - 1
+        ));
+    }
+    Ok((i, n))
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]

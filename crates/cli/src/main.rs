@@ -18,6 +18,7 @@ macro_rules! outln {
 }
 
 mod args;
+mod basis_cache;
 mod cmd_couple;
 mod convert;
 mod demo;
@@ -27,12 +28,14 @@ mod eval;
 mod generate;
 mod geometry;
 mod info;
+mod journal;
 mod laplacian;
 mod matching;
 mod outputs;
 mod pose;
 mod render;
 mod similarity;
+mod similarity_shard;
 mod staging;
 
 use std::process::ExitCode;

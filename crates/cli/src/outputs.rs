@@ -26,7 +26,10 @@ pub fn check(command: &Command) -> Result<()> {
         Command::Demo(a) => folder("--out", &a.out),
         Command::Match(a) => folder("--out", &a.out),
         Command::Edit(a) => folder("--out", &a.out),
-        Command::Similarity(a) => folder("--out", &a.out),
+        Command::Similarity(a) => {
+            folder("--out", &a.out)?;
+            a.cache.as_deref().map_or(Ok(()), |c| folder("--cache", c))
+        }
         Command::PoseTransfer(a) => mesh_file("--out", &a.out),
         Command::Render(a) => png_file("--out", &a.out),
         Command::Eval(a) => a.json.as_deref().map_or(Ok(()), |p| file("--json", p)),

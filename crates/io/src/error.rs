@@ -48,6 +48,9 @@ pub enum Error {
         #[source]
         source: Box<Error>,
     },
+    /// A damaged or mismatched eigenbasis cache entry ([`crate::basis_cache`]).
+    #[error("invalid basis cache entry: {0}")]
+    Cache(String),
     /// A JSON report could not be serialized.
     #[error("{}: {source}", path.display())]
     Json {

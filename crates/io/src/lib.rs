@@ -2,7 +2,8 @@
 //! arrays ([`npy`]), Matrix Market sparse matrices ([`mtx`]), and the output
 //! folders of `cqhb eigs` ([`eigs_dir`]: `evals.npy`, `evecs.npy`,
 //! `eigs.json`) and `cqhb laplacian` ([`laplacian_dir`]: `W.mtx`, `D.mtx`,
-//! `laplacian.json`).
+//! `laplacian.json`), and the eigenbasis cache of `cqhb similarity --cache`
+//! ([`basis_cache`]).
 //!
 //! The numeric crates compute and this one writes down what they computed,
 //! so `cqhb-lanczos` and `cqhb-laplacian` need neither file I/O nor serde.
@@ -32,6 +33,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod basis_cache;
 pub mod eigs_dir;
 mod error;
 pub mod laplacian_dir;
