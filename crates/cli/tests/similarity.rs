@@ -399,3 +399,129 @@ fn a_killed_run_resumes_from_its_journal_to_the_same_bytes() {
 fn libc_sigterm() -> i32 {
     15
 }
+
+/// The shell lines of `manifest` between `# BEGIN {what}` and `# END
+/// {what}`, unindented: what the container runs.
+fn manifest_snippet(manifest: &str, what: &str) -> String {
+    let text = std::fs::read_to_string(manifest).unwrap();
+    let begin = format!("# BEGIN {what}");
+    let end = format!("# END {what}");
+    let lines: Vec<&str> = text
+        .lines()
+        .skip_while(|l| l.trim() != begin)
+        .skip(1)
+        .take_while(|l| l.trim() != end)
+        .collect();
+    assert!(!lines.is_empty(), "{manifest}: no {begin}");
+    let indent = lines[0].len() - lines[0].trim_start().len();
+    lines
+        .iter()
+        .map(|l| l.get(indent..).unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The manifests of docs/scaling run here as they would on a cluster: the
+/// N shard commands as separate processes at once (the Slurm script with
+/// SLURM_ARRAY_TASK_ID, the Indexed Job's command with
+/// JOB_COMPLETION_INDEX), then the merge; both merges give the bytes of a
+/// single run.
+#[cfg(unix)]
+#[test]
+fn the_scaling_manifests_run_as_separate_processes_and_merge_to_a_single_run() {
+    let data = data_or_skip!();
+    let d = tmp_dir("sim-manifests");
+    let args = tosca_args(&data);
+    let single = d.join("single");
+    let r = run_with(&args, &["--out", s(&single)]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    // The lists the manifests read: meshes, landmarks.
+    let n = args.iter().position(|a| a == "--landmarks").unwrap();
+    let meshes = d.join("meshes.txt");
+    std::fs::write(&meshes, args[1..n].join("\n") + "\n").unwrap();
+    let landmarks = d.join("landmarks.txt");
+    std::fs::write(&landmarks, args[n + 1..n + 6].join("\n") + "\n").unwrap();
+    let docs = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/scaling");
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_cqhb")).parent().unwrap();
+    let path = format!(
+        "{}:{}",
+        bin_dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    const N: usize = 3;
+    let run_all = |what: &str, commands: Vec<Command>| {
+        let children: Vec<_> = commands
+            .into_iter()
+            .map(|mut c| {
+                c.env("PATH", &path)
+                    .stdout(Stdio::piped())
+                    .stderr(Stdio::piped());
+                c.spawn().unwrap()
+            })
+            .collect();
+        for c in children {
+            let out = c.wait_with_output().unwrap();
+            assert!(
+                out.status.success(),
+                "{what}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    };
+    // Slurm: the array's tasks, then the merge job.
+    let work = d.join("slurm");
+    let tasks = (0..N)
+        .map(|i| {
+            let mut c = Command::new("bash");
+            c.arg(format!("{docs}/slurm-similarity.sbatch"))
+                .env("SLURM_ARRAY_TASK_ID", i.to_string())
+                .env("SLURM_ARRAY_TASK_COUNT", N.to_string())
+                .env("MESHES", &meshes)
+                .env("LANDMARKS", &landmarks)
+                .env("ARGS", "--landmarks-one-based")
+                .env("WORK", &work);
+            c
+        })
+        .collect();
+    run_all("slurm task", tasks);
+    let mut merge = Command::new("bash");
+    merge
+        .arg(format!("{docs}/slurm-merge.sbatch"))
+        .env("SHARDS", N.to_string())
+        .env("WORK", &work);
+    run_all("slurm merge", vec![merge]);
+    assert_same_matrix(&work.join("result"), &single);
+    // Kubernetes: the Indexed Job's pods, then the merge Job.
+    let work = d.join("k8s");
+    std::fs::create_dir_all(&work).unwrap();
+    let shard_cmd = manifest_snippet(
+        &format!("{docs}/similarity-indexed-job.yaml"),
+        "shard command",
+    );
+    let lm: Vec<&str> = args[n..n + 6].iter().map(String::as_str).collect();
+    let pods = (0..N)
+        .map(|i| {
+            let mut c = Command::new("sh");
+            c.args(["-c", &shard_cmd])
+                .env("JOB_COMPLETION_INDEX", i.to_string())
+                .env("SHARDS", N.to_string())
+                .env("MESHES", &meshes)
+                .env("ARGS", format!("{} --landmarks-one-based", lm.join(" ")))
+                .env("WORK", &work);
+            c
+        })
+        .collect();
+    run_all("indexed job pod", pods);
+    let merge_cmd = manifest_snippet(
+        &format!("{docs}/similarity-merge-job.yaml"),
+        "merge command",
+    );
+    let mut merge = Command::new("sh");
+    merge
+        .args(["-c", &merge_cmd])
+        .env("SHARDS", N.to_string())
+        .env("WORK", &work);
+    run_all("merge job", vec![merge]);
+    assert_same_matrix(&work.join("result"), &single);
+    std::fs::remove_dir_all(&d).unwrap();
+}
