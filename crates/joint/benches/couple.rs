@@ -6,6 +6,11 @@
 //!   degenerate eigenspaces, sign-flipped, plus 5 % noise (the paper's use case);
 //! - each with L-BFGS (preconditioned and not), the trust region (the
 //!   default of `CoupleParams::new`) and gradient descent (2000 iterations);
+//! - `couple/real/*`: real pairs of the shared data (`$CQHB_DATA` or
+//!   `../shared/data`; skipped with a message without it), k = 20, k' = 40:
+//!   cat-reference ↔ lion-reference with the 55 markers (issue #16's timing
+//!   problem) and horse-reference ↔ camel-reference with the 124 markers,
+//!   by the trust region (the default) and L-BFGS;
 //! - `cost/*`, `retraction/*` and `stiefel/project`: the building blocks.
 //!
 //! `cargo bench -p cqhb-joint --bench couple`. The whole `couple` call is
@@ -13,7 +18,7 @@
 //! the optimizer's work and times it alone, `examples/inner.rs` times the
 //! trust region's building blocks. Measured numbers and what they decided:
 //! `docs/PERFORMANCE.md`.
-#![allow(missing_docs, clippy::unwrap_used)]
+#![allow(missing_docs, clippy::unwrap_used, clippy::print_stderr)]
 
 use std::hint::black_box;
 
@@ -70,6 +75,41 @@ fn bench_couple(c: &mut Criterion) {
     group.finish();
 }
 
+fn bench_real(c: &mut Criterion) {
+    let Some(data) = cqhb_testdata::data_dir() else {
+        eprintln!("couple/real: skipped, no shared data ($CQHB_DATA or ../shared/data)");
+        return;
+    };
+    let mut group = c.benchmark_group("couple/real");
+    group.sample_size(20);
+    for (name, a, b, pairs) in [
+        (
+            "cat_lion_markers55",
+            "cat-lion/cat-reference.obj",
+            "cat-lion/lion-reference.obj",
+            "cat-lion/markers-55.txt",
+        ),
+        (
+            "horse_camel_markers124",
+            "horse-camel/horse-reference.obj",
+            "horse-camel/camel-reference.obj",
+            "horse-camel/markers-124.txt",
+        ),
+    ] {
+        let (shapes, couplings) = problems::real_problem(&data, a, b, pairs);
+        let tr = CoupleParams::new(K);
+        group.bench_function(format!("{name}/trust_region"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &tr))
+        });
+        let mut lbfgs = CoupleParams::new(K);
+        lbfgs.optimizer.method = Method::Lbfgs;
+        group.bench_function(format!("{name}/lbfgs"), |b| {
+            b.iter(|| solve(black_box(&shapes), &couplings, &lbfgs))
+        });
+    }
+    group.finish();
+}
+
 fn bench_parts(c: &mut Criterion) {
     let (shapes, couplings) = random_problem(2);
     let p = CoupleParams::new(K);
@@ -107,5 +147,5 @@ fn bench_parts(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_couple, bench_parts);
+criterion_group!(benches, bench_couple, bench_real, bench_parts);
 criterion_main!(benches);

@@ -160,6 +160,37 @@ pub fn eigs(path: &std::path::Path, k: usize) -> cqhb_lanczos::Eigen {
     .unwrap()
 }
 
+/// A real pair of the shared data as a coupled problem (k' = [`KP`]
+/// eigenpairs of each mesh, one coupling by the 0-based `i j` pairs of
+/// `pairs`): `cat-lion/cat-reference.obj`, `cat-lion/lion-reference.obj`
+/// and `cat-lion/markers-55.txt` is the issue #16 timing problem (55 rows,
+/// the Woodbury preconditioner); `horse-camel/markers-124.txt` couples
+/// with more rows than unknowns per column (the explicit inverses).
+pub fn real_problem(
+    data: &std::path::Path,
+    a: &str,
+    b: &str,
+    pairs: &str,
+) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
+    let (ea, eb) = (eigs(&data.join(a), KP), eigs(&data.join(b), KP));
+    let pairs = cqhb_mesh::corr::read_pairs(
+        data.join(pairs),
+        cqhb_mesh::corr::IndexBase::Zero,
+        [None, None],
+    )
+    .unwrap();
+    let (pa, pb): (Vec<usize>, Vec<usize>) =
+        pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip();
+    let shapes = vec![
+        ShapeSpectrum::new(ea.values.clone()),
+        ShapeSpectrum::new(eb.values.clone()),
+    ];
+    let c =
+        Coupling::from_correspondences(0, 1, ea.vectors.as_ref(), &pa, eb.vectors.as_ref(), &pb)
+            .unwrap();
+    (shapes, vec![c])
+}
+
 /// The 55 cat ↔ lion marker pairs of the shared data (0-based), split into
 /// the cat's and the lion's vertex lists.
 pub fn cat_lion_markers(data: &std::path::Path) -> (Vec<usize>, Vec<usize>) {
