@@ -143,6 +143,17 @@ pub(super) struct UnitArea {
 }
 
 impl UnitArea {
+    /// The first `k` functions only.
+    pub(super) fn truncated(&self, k: usize) -> UnitArea {
+        let k = k.min(self.phi.ncols());
+        UnitArea {
+            phi: self.phi.as_ref().subcols(0, k).to_owned(),
+            mass_phi: self.mass_phi.as_ref().subcols(0, k).to_owned(),
+            evals: self.evals[..k].to_vec(),
+            mass: self.mass.clone(),
+        }
+    }
+
     /// Coefficients of the columns of `f` in the first `k` functions.
     pub(super) fn project(&self, k: usize, f: &Mat<f64>) -> Mat<f64> {
         self.mass_phi.as_ref().subcols(0, k).transpose() * f.as_ref()

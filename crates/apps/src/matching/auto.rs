@@ -183,6 +183,12 @@ impl AutoShape {
         } else {
             None
         };
+        // without rounds only the first k functions are used again
+        let unit = if rounds.is_some() {
+            unit
+        } else {
+            unit.truncated(k)
+        };
         Ok(Self {
             unit,
             rounds,
