@@ -64,6 +64,9 @@ pub struct ReportHead {
     pub k: usize,
     /// Eigenpairs per mesh the coupling uses.
     pub k_prime: usize,
+    /// Joint diagonalizations per pair (2 when the automatic matcher runs
+    /// both ways and the lower ratio is kept).
+    pub couplings_per_pair: usize,
 }
 
 pub fn run(args: SimilarityArgs) -> Result<()> {
@@ -171,6 +174,11 @@ pub fn run(args: SimilarityArgs) -> Result<()> {
         points: if auto { args.points } else { rows.len() },
         k: opts.params.k(),
         k_prime: coupling_k_prime,
+        couplings_per_pair: if auto && auto_params.both_directions {
+            2
+        } else {
+            1
+        },
     };
 
     // Resume: the pairs the journal holds are not computed again.
@@ -306,8 +314,19 @@ pub fn write_result(
         "dissimilarity": (0..n).map(|i| (0..n).map(|j| d[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "nearest_neighbor_accuracy": accuracy,
         "unconverged_pairs": info.unconverged,
+        "optimizations": {
+            "runs": n * n.saturating_sub(1) / 2 * head.couplings_per_pair,
+            "pairs_with_an_unconverged_run": info.unconverged.len(),
+        },
         "optimize_s": info.optimize_seconds,
     });
+    if !info.unconverged.is_empty() {
+        eprintln!(
+            "cqhb: warning: the joint diagonalization of {} of {} pairs stopped on its iteration budget before converging (their best point is used; listed as unconverged_pairs in similarity.json)",
+            info.unconverged.len(),
+            n * n.saturating_sub(1) / 2
+        );
+    }
     write_json(&staging.path().join("similarity.json"), &report)?;
     staging.commit()?;
     Ok(accuracy)

@@ -525,3 +525,30 @@ fn the_scaling_manifests_run_as_separate_processes_and_merge_to_a_single_run() {
     assert_same_matrix(&work.join("result"), &single);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// An optimization stopped by its budget is counted in `similarity.json`
+/// and said on stderr, even with `--quiet`.
+#[test]
+fn unconverged_couplings_are_counted_and_warned_about() {
+    let data = data_or_skip!();
+    let out = tmp_dir("similarity-unconverged").join("out");
+    let r = run_with(
+        &tosca_args(&data),
+        &["--max-iterations", "1", "--out", s(&out)],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("of 10 pairs stopped on its iteration budget"),
+        "{}",
+        r.stderr
+    );
+    let json: serde_json::Value =
+        serde_json::from_slice(&bytes(&out.join("similarity.json"))).unwrap();
+    assert_eq!(json["optimizations"]["runs"], 10);
+    let unconverged = json["unconverged_pairs"].as_array().unwrap().len();
+    assert!(unconverged > 0);
+    assert_eq!(
+        json["optimizations"]["pairs_with_an_unconverged_run"],
+        unconverged
+    );
+}
