@@ -506,8 +506,8 @@ fn matched_extremities(shapes: [&Rounds; 2]) -> Vec<[u32; 2]> {
             for b in a + 1..l {
                 dist += (d2[(p2[b], a)] - d1[(p1[pi[b]], pi[a])]).abs();
                 for c in (0..l).filter(|&c| c != a && c != b) {
-                    agree += orient(&o2, &pairs2, a, b, p2[c])
-                        * orient(&o1, &pairs1, pi[a], pi[b], p1[pi[c]]);
+                    agree += orient(o2, pairs2, a, b, p2[c])
+                        * orient(o1, pairs1, pi[a], pi[b], p1[pi[c]]);
                 }
             }
         }
