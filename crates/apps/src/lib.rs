@@ -18,7 +18,10 @@
 //!   correspondence: the default anchored matcher, or Laplacian or coupled
 //!   bases with refinement.
 //! - [`pose`]: pose transfer (eq. 7); [`editing`]: simultaneous spectral
-//!   editing (eq. 21); [`similarity`]: dissimilarity of a collection.
+//!   editing (eq. 21); [`similarity`]: dissimilarity of a collection;
+//!   [`shape_dna`]: the Shape-DNA baseline (area-normalized spectra);
+//!   [`retrieval`]: nearest-neighbour accuracy, mean average precision
+//!   and super-class separation of a dissimilarity matrix.
 //! - [`eval`]: geodesic errors against ground truth, cumulative curves.
 //! - [`sample`]: farthest-point sampling.
 //! - [`demo`]: the built-in synthetic pair of `cqhb demo`.
@@ -41,7 +44,9 @@ pub mod geodesic;
 pub mod matching;
 pub mod pipeline;
 pub mod pose;
+pub mod retrieval;
 pub mod sample;
+pub mod shape_dna;
 pub mod similarity;
 
 pub use error::AppsError;
