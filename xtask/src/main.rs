@@ -9,7 +9,7 @@
 //!   know which benchmark meshes are non-manifold, open or dirty before they
 //!   feed them to an algorithm. `--check` fails when the committed file is
 //!   stale instead of writing it.
-//! - `reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]`: the
+//! - `reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick] [--fig9-per-class N]`: the
 //!   paper's figures ([`figures`]); by default into `docs/figures/` with
 //!   `docs/FIGURES.md`.
 //! - `bench [--data DIR] [--scipy]`: assembly, eigensolve, joint diagonalization and
@@ -64,7 +64,7 @@ fn main() -> Result<()> {
                 "       cargo xtask match-bench [--pairs noniso|iso|all] [--landmarks L] [--pyfm] [--methods a,b] [--data DIR] [--out DIR]"
             );
             println!(
-                "       cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]"
+                "       cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick] [--fig9-per-class N]"
             );
             Ok(())
         }
@@ -147,6 +147,7 @@ fn reproduce_figures(args: &[String]) -> Result<()> {
     let root = cqhb_testdata::workspace_root();
     let default_out = root.join("docs/figures");
     let (mut data, mut out, mut only, mut quick) = (None::<PathBuf>, None::<PathBuf>, None, false);
+    let mut fig9_per_class = None;
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -160,6 +161,15 @@ fn reproduce_figures(args: &[String]) -> Result<()> {
                 );
             }
             "--quick" => quick = true,
+            "--fig9-per-class" => {
+                let n = it.next().context("--fig9-per-class needs a count")?;
+                fig9_per_class = Some(
+                    n.parse::<usize>()
+                        .ok()
+                        .filter(|&n| n >= 2)
+                        .with_context(|| format!("--fig9-per-class {n:?}: a count ≥ 2"))?,
+                );
+            }
             other => bail!("unknown option {other:?}"),
         }
     }
@@ -169,10 +179,19 @@ fn reproduce_figures(args: &[String]) -> Result<()> {
     let options = figures::Options {
         out: out.clone(),
         quick,
+        fig9_per_class,
     };
     let figs = figures::run(&data, &options, only)?;
     for f in &figs {
-        println!("figure {}: {} — {}", f.number, f.png.display(), f.claim);
+        println!(
+            "figure {}: {} — {}: {} (unconverged optimizations: {} of {})",
+            f.number,
+            f.png.display(),
+            f.verdict().label(),
+            f.claim,
+            f.optimizations.unconverged,
+            f.optimizations.total
+        );
     }
     // The committed docs/FIGURES.md only comes from a full run into docs/figures.
     let md_dir = if out == default_out && !quick && only.is_none() {

@@ -82,12 +82,37 @@ pub fn tosca(
     Ok((shapes, lists))
 }
 
+/// Joint diagonalizations run by a figure, and how many stopped on their
+/// iteration budget (their best point is used).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Runs {
+    pub total: usize,
+    pub unconverged: usize,
+}
+
+impl Runs {
+    /// Counts the optimizer runs of `c` (one per band; none for the closed form).
+    pub fn record(&mut self, c: &CoupledBases) {
+        let runs = c.info.optimizer.len();
+        let failed = c
+            .info
+            .optimizer
+            .iter()
+            .filter(|o| !o.stop_reason.is_success())
+            .count();
+        self.total += runs;
+        self.unconverged += if c.info.converged { failed } else { failed.max(1) };
+    }
+}
+
 /// Couples shapes along `edges` (`(i, j, pairs)`), k coupled functions
-/// ([`couple_bases`], the paper's problem with the default parameters).
+/// ([`couple_bases`], the paper's problem with the default parameters),
+/// counted in `runs`.
 pub fn couple(
     shapes: &[&Shape],
     edges: Vec<(usize, usize, Vec<[u32; 2]>)>,
     k: usize,
+    runs: &mut Runs,
 ) -> Result<CoupledBases> {
     let bases: Vec<&SpectralBasis> = shapes.iter().map(|s| &s.basis).collect();
     let corr: Vec<Correspondence> = edges
@@ -98,7 +123,61 @@ pub fn couple(
             pairs,
         })
         .collect();
-    Ok(couple_bases(&bases, &corr, &CoupleParams::new(k), true)?)
+    let c = couple_bases(&bases, &corr, &CoupleParams::new(k), true)?;
+    runs.record(&c);
+    Ok(c)
+}
+
+/// Pearson correlation of column `j` of `phi_1` and of `phi_2` over the
+/// corresponding vertices `pairs` (`[vertex of 1, vertex of 2]`): how well
+/// function `j` of one shape, carried by the correspondence, is function
+/// `j` of the other (1: the same up to scale; its sign says whether they
+/// are flipped).
+pub fn agreement(
+    phi_1: MatRef<'_, f64>,
+    phi_2: MatRef<'_, f64>,
+    pairs: &[[usize; 2]],
+    j: usize,
+) -> f64 {
+    let a: Vec<f64> = pairs.iter().map(|p| phi_1[(p[0], j)]).collect();
+    let b: Vec<f64> = pairs.iter().map(|p| phi_2[(p[1], j)]).collect();
+    pearson(&a, &b)
+}
+
+/// Pearson correlation of two samples of equal length.
+pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+/// How well a similarity transform (rotation, scale, translation) maps
+/// the points `y` onto their counterparts `x`: $1 - \min\lVert X - sRY -
+/// t\rVert^2 / \lVert X - \bar X\rVert^2$, the fraction of $X$'s spread
+/// the best fit explains (reflections allowed). Rows of one class of
+/// tosca-iso score about 0.8, unrelated rows about 0 (issue #16).
+pub fn procrustes_fit(x: &[[f64; 3]], y: &[[f64; 3]]) -> f64 {
+    let n = x.len() as f64;
+    let centred = |p: &[[f64; 3]]| -> Vec<[f64; 3]> {
+        let c: Vec<f64> = (0..3)
+            .map(|k| p.iter().map(|q| q[k]).sum::<f64>() / n)
+            .collect();
+        p.iter()
+            .map(|q| [q[0] - c[0], q[1] - c[1], q[2] - c[2]])
+            .collect()
+    };
+    let (xc, yc) = (centred(x), centred(y));
+    let norm2 = |p: &[[f64; 3]]| -> f64 { p.iter().flatten().map(|v| v * v).sum() };
+    let cross = Mat::<f64>::from_fn(3, 3, |i, j| xc.iter().zip(&yc).map(|(a, b)| a[i] * b[j]).sum());
+    // The best fit explains (Σ singular values)² / (‖X‖² ‖Y‖²) of X's spread.
+    let Ok(s) = cross.singular_values() else {
+        return f64::NAN;
+    };
+    let sum: f64 = s.iter().sum();
+    sum * sum / (norm2(&xc) * norm2(&yc))
 }
 
 /// Column `j` of a basis as a field.

@@ -11,15 +11,17 @@ use cqhb_mesh::corr::{IndexBase, read_dense_map, read_pairs};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{couple, matrix_panel, shape};
-use super::params::{K, K_PRIME, NEAR_ISOMETRIC_POINTS};
-use super::{Figure, Options};
+use super::common::{Runs, couple, matrix_panel, shape};
+use super::params::{IMPROVEMENT, K, K_PRIME, NEAR_ISOMETRIC_POINTS};
+use super::{Check, Figure, Options};
 use cqhb_apps::pipeline::subsample;
 
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let size = if o.quick { (200, 180) } else { (340, 300) };
     let mut panels = Vec::new();
     let mut numbers = serde_json::Map::new();
+    let mut runs = Runs::default();
+    let mut checks = Vec::new();
     // near-isometric: horse-reference → horse-01, identity map
     let (h0, h1) = (
         shape(data, "horse-camel/horse-reference.obj", K_PRIME)?,
@@ -52,7 +54,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         ("horse poses", &h0, &h1, pts, &gt),
         ("cat-lion", &cat, &lion, markers, &lion2cat),
     ] {
-        let c = couple(&[a, b], vec![(0, 1, pairs)], K)?;
+        let c = couple(&[a, b], vec![(0, 1, pairs)], K, &mut runs)?;
         let mass = &b.basis.laplacian.mass;
         let eig = fmap_from_p2p(
             a.basis.vectors().subcols(0, K),
@@ -75,6 +77,13 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             size,
             format!("{label}: coupled bases ({rc:.2})"),
         )?);
+        checks.push(Check::new(
+            rc <= IMPROVEMENT * re,
+            format!(
+                "{label}: coupled off/diag ≤ {IMPROVEMENT} × Laplacian: {rc:.3} vs {re:.3} (× {:.2})",
+                rc / re
+            ),
+        ));
         numbers.insert(
             label.into(),
             json!({"fmap_off_diag_ratio": {"laplacian": re, "coupled": rc}}),
@@ -90,7 +99,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             .unwrap_or(f64::NAN)
     };
     let claim = format!(
-        "Holds: the map of the known correspondence is far from diagonal in the Laplacian eigenbases (off/diag {:.2} near-isometric, {:.2} non-isometric) and nearly diagonal in the coupled bases ({:.2}, {:.2}).",
+        "the map of the known correspondence is far from diagonal in the Laplacian eigenbases (off/diag {:.2} near-isometric, {:.2} non-isometric) and nearly diagonal in the coupled bases ({:.2}, {:.2}).",
         r("horse poses", "laplacian"),
         r("cat-lion", "laplacian"),
         r("horse poses", "coupled"),
@@ -103,6 +112,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"k": K, "k_prime": K_PRIME, "near_isometric": "horse-reference ↔ horse-01, 40 farthest points (paper: two elephant poses)", "non_isometric": "cat ↔ lion, markers-55, lion2cat as truth (paper: elephant–horse)"}),
         numbers: serde_json::Value::Object(numbers),
         paper: "visual: coupled ≈ diagonal".into(),
+        criterion: format!("off/diag ratio of the functional map C of the known correspondence, per pair: coupled at most {IMPROVEMENT} of the Laplacian-basis one; holds when both pairs pass, partly when one does"),
+        checks,
         claim,
+        optimizations: runs,
     })
 }

@@ -13,9 +13,9 @@ use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::{Camera, MeshParams, render_mesh};
 use serde_json::json;
 
-use super::common::{couple, shape};
-use super::params::{K, K_PRIME, POSE_COEFFICIENTS};
-use super::{Figure, Options};
+use super::common::{Runs, couple, shape};
+use super::params::{IMPROVEMENT, K, K_PRIME, POSE_COEFFICIENTS};
+use super::{Check, Figure, Options};
 
 /// Mean distance of the vertices to `reference` (same connectivity), relative to its bounding-box diagonal.
 fn relative_distance(a: &[[f64; 3]], reference: &TriMesh) -> f64 {
@@ -42,7 +42,8 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         IndexBase::Zero,
         [Some(horse.mesh.n_vertices()), Some(camel.mesh.n_vertices())],
     )?;
-    let c = couple(&[&horse, &camel], vec![(0, 1, markers)], K)?;
+    let mut runs = Runs::default();
+    let c = couple(&[&horse, &camel], vec![(0, 1, markers)], K, &mut runs)?;
     let params = PoseParams {
         first: 1,
         count: POSE_COEFFICIENTS,
@@ -100,8 +101,14 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             "off_diag_ratio": c.info.off_diagonal_ratio,
         }),
         paper: "visual: fails with Laplacian bases, works with coupled ones".into(),
+        criterion: format!("the transferred low frequencies must change the camel's pose without tearing it: its mean vertex displacement (÷ bounding-box diagonal) in coupled bases at most {IMPROVEMENT} of that in separate Laplacian bases; holds or does not hold"),
+        checks: vec![Check::new(
+            d_cpl <= IMPROVEMENT * d_lap,
+            format!("coupled displacement ≤ {IMPROVEMENT} × Laplacian: {d_cpl:.3} vs {d_lap:.3} (× {:.2})", d_cpl / d_lap),
+        )],
         claim: format!(
-            "Holds (judged by eye): in separate Laplacian bases the camel is torn apart (mean vertex displacement {d_lap:.3} of its diagonal); in coupled bases it keeps its shape and takes the horse's stride ({d_cpl:.3})."
+            "in separate Laplacian bases the camel's vertices move {d_lap:.3} of its diagonal on average, in coupled bases {d_cpl:.3}."
         ),
+        optimizations: runs,
     })
 }

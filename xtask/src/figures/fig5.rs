@@ -15,20 +15,20 @@ use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::{Shape, column, couple, mesh_panel, tosca};
-use super::params::{FIG5_ERRORS, FIG5_POINTS, K, K_PRIME, paper_fig5};
-use super::{Figure, Options};
+use super::common::{Runs, Shape, agreement, column, couple, mesh_panel, tosca};
+use super::params::{AGREEMENT, FIG5_ERRORS, FIG5_POINTS, K, K_PRIME, PAPER_FACTOR, paper_fig5};
+use super::{Check, Figure, Options};
 use cqhb_apps::pipeline::subsample;
 
-/// The two humans and the ten true correspondences.
-fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>)> {
+/// The two humans, the ten true correspondences and all of them.
+fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>, Vec<[u32; 2]>)> {
     let (shapes, lists) = tosca(data, "tosca-iso", &["david0", "david1"], K_PRIME)?;
     let truth = pairs_from_lists(&lists[0], &lists[1])?;
     let [a, b]: [Shape; 2] = shapes
         .try_into()
         .map_err(|_| anyhow::anyhow!("two shapes expected"))?;
     let pts = subsample(&truth, &a.mesh, FIG5_POINTS);
-    Ok((a, b, pts))
+    Ok((a, b, pts, truth))
 }
 
 /// `pairs` with each target moved to a vertex at distance ≈ `error` ×
@@ -72,13 +72,14 @@ fn perturb(
 }
 
 pub fn run(data: &Path, o: &Options) -> Result<Figure> {
-    let (a, b, pts) = setup(data)?;
+    let (a, b, pts, _) = setup(data)?;
     let geo = HeatGeodesics::new(&b.mesh, &b.basis.laplacian, &HeatParams::default())?;
     let diameter = geodesic_diameter(&geo, 4)?;
     let mut ratios = Vec::new();
+    let mut runs = Runs::default();
     for (i, &e) in FIG5_ERRORS.iter().enumerate() {
         let pairs = perturb(&geo, diameter, &pts, e, 5 + i as u64)?;
-        let c = couple(&[&a, &b], vec![(0, 1, pairs)], K)?;
+        let c = couple(&[&a, &b], vec![(0, 1, pairs)], K, &mut runs)?;
         ratios.push(c.info.off_diagonal_ratio.clone());
     }
     let ours = |s: usize| -> Vec<[f64; 2]> {
@@ -115,7 +116,24 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         .compose(&[Panel::new(plot, String::new())])?
         .save_png(&png)?;
     let first: Vec<f64> = ratios.iter().map(|r| r[0]).collect();
-    let rising = first.windows(2).filter(|w| w[1] >= w[0]).count();
+    let rising = |s: usize| {
+        ratios
+            .windows(2)
+            .filter(|w| w[1][s] >= w[0][s])
+            .count()
+    };
+    let steps = ratios.len() - 1;
+    let within: Vec<bool> = first[1..]
+        .iter()
+        .zip(paper_fig5::RATIOS)
+        .map(|(o, p)| *o <= PAPER_FACTOR * p && p <= PAPER_FACTOR * *o)
+        .collect();
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     Ok(Figure {
         number: 5,
         title: "Sensitivity of coupled bases to correspondence error".into(),
@@ -123,30 +141,59 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "errors_of_diameter": FIG5_ERRORS, "k": K, "k_prime": K_PRIME, "diameter": diameter}),
         numbers: json!({"off_diag_ratio": ratios}),
         paper: format!("first shape at 1, 3, 6, 15 %: {:?}", paper_fig5::RATIOS),
+        criterion: format!("the paper's claim is graceful degradation: the off/diag ratio rises with the correspondence error at every step, on both shapes; and its numbers: ours within a factor {PAPER_FACTOR} of the first shape's at 1, 3, 6, 15 %; holds when every check passes, does not hold when none does"),
+        checks: vec![
+            Check::new(
+                rising(0) == steps && rising(1) == steps,
+                format!("monotone rise: {} and {} of {steps} steps rise", rising(0), rising(1)),
+            ),
+            Check::new(
+                within.iter().all(|&w| w),
+                format!(
+                    "within × {PAPER_FACTOR} of the paper at every error: {} of 4 ({} vs {})",
+                    within.iter().filter(|&&w| w).count(),
+                    fmt(&first[1..]),
+                    fmt(&paper_fig5::RATIOS)
+                ),
+            ),
+        ],
         claim: format!(
-            "The ratio grows with the error ({rising} of {} steps rise; {:.3} at 0 % to {:.3} at 15 %) as in the paper ({:.3} → {:.3}), at a lower level (normalized μ).",
-            first.len() - 1,
+            "the first shape's ratio goes from {:.3} at 0 % to {:.3} at 15 % (paper {:.3} at 1 % to {:.3}).",
             first[0],
             first[first.len() - 1],
             paper_fig5::RATIOS[0],
             paper_fig5::RATIOS[3]
         ),
+        optimizations: runs,
     })
 }
 
 /// Fig. 6: coupled functions 1–6 of the two humans from 10 points with 15 % error.
 pub fn run_fig6(data: &Path, o: &Options) -> Result<Figure> {
-    let (a, b, pts) = setup(data)?;
+    let (a, b, pts, truth) = setup(data)?;
     let geo = HeatGeodesics::new(&b.mesh, &b.basis.laplacian, &HeatParams::default())?;
     let diameter = geodesic_diameter(&geo, 4)?;
     let e = FIG5_ERRORS[FIG5_ERRORS.len() - 1];
     let pairs = perturb(&geo, diameter, &pts, e, 5 + FIG5_ERRORS.len() as u64 - 1)?;
-    let c = couple(&[&a, &b], vec![(0, 1, pairs)], K)?;
+    let mut runs = Runs::default();
+    let c = couple(&[&a, &b], vec![(0, 1, pairs)], K, &mut runs)?;
+    let map: Vec<[usize; 2]> = truth
+        .iter()
+        .map(|p| [p[0] as usize, p[1] as usize])
+        .collect();
+    let shown = 6;
+    let r: Vec<f64> = (1..=shown)
+        .map(|j| agreement(c.bases[0].as_ref(), c.bases[1].as_ref(), &map, j))
+        .collect();
+    // For reference (not a check): the separate eigenfunctions.
+    let r_eig: Vec<f64> = (1..=shown)
+        .map(|j| agreement(a.basis.vectors(), b.basis.vectors(), &map, j))
+        .collect();
     let size = if o.quick { (130, 200) } else { (180, 280) };
     let cam = Camera::front(); // TOSCA meshes are z-up
     let mut panels = Vec::new();
     for (s, phi) in [(&a, c.bases[0].as_ref()), (&b, c.bases[1].as_ref())] {
-        for j in 1..=6 {
+        for j in 1..=shown {
             panels.push(mesh_panel(
                 &s.mesh,
                 &column(phi, j),
@@ -165,11 +212,21 @@ pub fn run_fig6(data: &Path, o: &Options) -> Result<Figure> {
         title: "Coupled functions of two humans from 10 points with 15 % error".into(),
         png,
         parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "error_of_diameter": e, "k": K}),
-        numbers: json!({"off_diag_ratio": c.info.off_diagonal_ratio}),
+        numbers: json!({"off_diag_ratio": c.info.off_diagonal_ratio, "agreement": {"coupled": r, "laplacian": r_eig}}),
         paper: "visual: the coupled functions still agree".into(),
+        criterion: format!("agreement of function j = correlation of david0's coupled function j carried by the ground truth (5000 rows) with david1's; one check per function shown, agree when ≥ {AGREEMENT}; holds when all agree, does not hold when none does"),
+        checks: r
+            .iter()
+            .enumerate()
+            .map(|(j, &x)| Check::new(x >= AGREEMENT, format!("coupled function {}: r = {x:.3}", j + 1)))
+            .collect(),
         claim: format!(
-            "Holds (judged by eye): with 15 % correspondence error the coupled functions of the two poses still agree function by function; off/diag ratios {:.3} / {:.3}.",
-            c.info.off_diagonal_ratio[0], c.info.off_diagonal_ratio[1]
+            "with 15 % correspondence error, {} of {shown} coupled functions of the two poses agree (separate eigenfunctions: {} of {shown}); off/diag ratios {:.3} / {:.3}.",
+            r.iter().filter(|&&x| x >= AGREEMENT).count(),
+            r_eig.iter().filter(|&&x| x >= AGREEMENT).count(),
+            c.info.off_diagonal_ratio[0],
+            c.info.off_diagonal_ratio[1]
         ),
+        optimizations: runs,
     })
 }

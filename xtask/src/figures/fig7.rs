@@ -17,9 +17,9 @@ use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::plot::{PlotParams, Series, render_plot};
 use serde_json::json;
 
-use super::common::tosca;
+use super::common::{Runs, tosca};
 use super::params::{FIG7_K_FINAL, FIG7_POINTS, K};
-use super::{Figure, Options};
+use super::{Check, Figure, Options};
 use cqhb_apps::pipeline::subsample;
 
 /// (label, method, refine, descriptor commutativity)
@@ -77,6 +77,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let t = thresholds(0.25, 51);
     let mut curves = vec![vec![0.0; t.len()]; METHODS.len()];
     let mut means = vec![Vec::new(); METHODS.len()];
+    let mut runs = Runs::default();
     for (man, gorilla) in &pairs {
         // the anchored matcher's final map needs more eigenpairs than the
         // others' ZoomOut; they get the first FIG7_K_FINAL
@@ -111,6 +112,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
                 );
                 match_meshes([&m.mesh, &g.mesh], &b1, &b2, &given, &params)?
             };
+            if let Some(c) = &r.coupled {
+                runs.record(c);
+            }
             let e = geodesic_errors(&geo, area, &r.p2p_21, &truth)?;
             for (c, f) in curves[i].iter_mut().zip(cumulative_curve(&e, &t)) {
                 *c += f / pairs.len() as f64;
@@ -172,13 +176,15 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"pairs": pairs, "points": FIG7_POINTS, "k": K, "zoomout_k_final": FIG7_K_FINAL, "descriptors": "landmark heat kernels at 3 scales (anchored: WKS + landmark WKS)", "anchored_k_final": MatchParams::default().anchored.zoomout.k_final}),
         numbers: serde_json::Value::Object(numbers),
         paper: "visual (MSER regions, k = 20): coupled better than Laplacian".into(),
+        criterion: "the paper's claim is that coupled bases give better correspondence than Laplacian bases: mean geodesic error (÷ √area, over the 900 ground-truth points) lower in coupled bases, for the paper's pair of methods (eq. 19 coupled vs eq. 18 Laplacian) and for the same solver in both bases (eq. 18 + descriptor commutativity); holds when both pass, partly when one does".into(),
+        checks: vec![
+            Check::new(paper < old, format!("eq. 19 in coupled bases better than eq. 18 in Laplacian bases: {paper:.3} vs {old:.3}")),
+            Check::new(full < modern, format!("eq. 18 + dcomm in coupled bases better than in Laplacian bases: {full:.3} vs {modern:.3}")),
+        ],
         claim: format!(
-            "Holds against the paper's baseline (mean error {paper:.3} coupled vs {old:.3} Laplacian), not against today's regularizers (Laplacian + descriptor commutativity {modern:.3}); coupled bases with the full eq. 18 give {full:.3}; cqhb match's default, the anchored matcher (no coupled bases; docs/MATCHING.md), {}",
-            if anchored < full.min(modern) {
-                format!("is best ({anchored:.3}).")
-            } else {
-                format!("is not better ({anchored:.3}).")
-            }
+            "mean error {paper:.3} coupled (eq. 19) vs {old:.3} Laplacian (eq. 18); with descriptor commutativity {full:.3} coupled vs {modern:.3} Laplacian; with ZoomOut {:.3}; cqhb match's default, the anchored matcher (no coupled bases; docs/MATCHING.md), {anchored:.3}.",
+            avg(&means[4])
         ),
+        optimizations: runs,
     })
 }

@@ -1,8 +1,17 @@
 //! `cargo xtask reproduce-figures [--only N] [--data DIR] [--out DIR] [--quick]`:
 //! the experiment behind each of the paper's figures, one PNG per figure,
 //! `figures.json` with every number, and `FIGURES.md` (per figure: the
-//! picture, the parameters, our numbers beside the paper's, whether the
-//! claim holds). The paper's parameters live in [`params`].
+//! picture, the parameters, our numbers beside the paper's, the verdict on
+//! the paper's claim). The paper's parameters live in [`params`].
+//!
+//! Verdicts are computed, never typed: each figure states its claim as a
+//! list of [`Check`]s, each a measurable form of what the paper says (where
+//! the paper reports numbers: ours within a factor
+//! [`params::PAPER_FACTOR`] of them; where it shows pictures: the property
+//! the picture is meant to show, with the threshold stated), and
+//! [`Verdict::of`] turns them into holds (every check passes), does not
+//! hold (none does) or partly. Every joint diagonalization a figure runs
+//! is counted, and the ones that stopped on their budget are reported.
 //!
 //! All nine figures, one module each (`fig5.rs` holds Figs. 5 and 6, which
 //! share their experiment). Where the paper used data we lack (elephants),
@@ -34,13 +43,76 @@ pub struct Figure {
     pub parameters: Value,
     pub numbers: Value,
     pub paper: String,
+    /// How the checks make the verdict, and what they measure.
+    pub criterion: String,
+    /// The measurable forms of the paper's claim.
+    pub checks: Vec<Check>,
+    /// What the numbers say, in words (generated from them).
     pub claim: String,
+    /// The joint diagonalizations run, and how many stopped on their budget.
+    pub optimizations: common::Runs,
+}
+
+/// One measurable part of a figure's claim.
+pub struct Check {
+    /// What is required, with the numbers found.
+    pub what: String,
+    pub passed: bool,
+}
+
+impl Check {
+    pub fn new(passed: bool, what: String) -> Self {
+        Self { what, passed }
+    }
+}
+
+/// Whether a figure's claim holds, from its checks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every check passes.
+    Holds,
+    /// Some checks pass, some fail.
+    Partly,
+    /// No check passes.
+    DoesNotHold,
+}
+
+impl Verdict {
+    /// The verdict of `checks`: holds when all pass, does not hold when
+    /// none does (or there are none), partly otherwise.
+    pub fn of(checks: &[Check]) -> Self {
+        let passed = checks.iter().filter(|c| c.passed).count();
+        if passed == checks.len() && passed > 0 {
+            Verdict::Holds
+        } else if passed == 0 {
+            Verdict::DoesNotHold
+        } else {
+            Verdict::Partly
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Partly => "partly",
+            Verdict::DoesNotHold => "does not hold",
+        }
+    }
+}
+
+impl Figure {
+    pub fn verdict(&self) -> Verdict {
+        Verdict::of(&self.checks)
+    }
 }
 
 /// Options of a run.
 pub struct Options {
     pub out: PathBuf,
     pub quick: bool,
+    /// Fig. 9: couple only the first this many tosca-iso shapes of each
+    /// class (the whole collection by default).
+    pub fig9_per_class: Option<usize>,
 }
 
 type Experiment = fn(&Path, &Options) -> Result<Figure>;
@@ -88,7 +160,11 @@ pub fn run(data: &Path, options: &Options, only: Option<u32>) -> Result<Vec<Figu
             "parameters": f.parameters,
             "numbers": f.numbers,
             "paper": f.paper,
+            "verdict": f.verdict().label(),
+            "criterion": f.criterion,
+            "checks": f.checks.iter().map(|c| json!({"check": c.what, "passed": c.passed})).collect::<Vec<_>>(),
             "claim": f.claim,
+            "optimizations": {"runs": f.optimizations.total, "unconverged": f.optimizations.unconverged},
             "seconds": s,
         })).collect::<Vec<_>>(),
     });
@@ -116,7 +192,26 @@ pub fn markdown(figures: &[Figure], md_dir: &Path, total_seconds: f64) -> Result
         writeln!(md, "- Parameters: `{}`", f.parameters)?;
         writeln!(md, "- Ours: `{}`", f.numbers)?;
         writeln!(md, "- Paper: {}", f.paper)?;
-        writeln!(md, "- Claim: {}\n", f.claim)?;
+        writeln!(
+            md,
+            "- Verdict: **{}** ({})",
+            f.verdict().label(),
+            f.criterion
+        )?;
+        for c in &f.checks {
+            writeln!(
+                md,
+                "  - {} {}",
+                if c.passed { "passes:" } else { "fails:" },
+                c.what
+            )?;
+        }
+        writeln!(md, "- Claim: {}", f.claim)?;
+        writeln!(
+            md,
+            "- Unconverged optimizations: {} of {}\n",
+            f.optimizations.unconverged, f.optimizations.total
+        )?;
     }
     Ok(md)
 }
@@ -136,6 +231,7 @@ mod tests {
             &Options {
                 out: out.clone(),
                 quick: true,
+                fig9_per_class: None,
             },
             None,
         )
@@ -155,6 +251,9 @@ mod tests {
         assert!(out.join("figures.json").is_file());
         let md = markdown(&figs, &out, 1.0).unwrap();
         assert!(md.contains("## Figure 9"));
+        for f in &figs {
+            assert!(!f.checks.is_empty(), "figure {}: no checks", f.number);
+        }
         let numbers: Vec<u32> = figs.iter().map(|f| f.number).collect();
         assert_eq!(numbers, (1..=9).collect::<Vec<_>>());
         std::fs::remove_dir_all(&out).unwrap();

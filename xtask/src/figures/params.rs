@@ -44,3 +44,23 @@ pub mod paper_fig5 {
     /// The paper's ratios of the first shape at 1, 3, 6, 15 % error.
     pub const RATIOS: [f64; 4] = [0.065, 0.073, 0.092, 0.152];
 }
+
+/// Where the paper reports a number, ours agrees when it is within this
+/// factor of it (either way): the same order of magnitude and trend, not
+/// the same value — our μ is normalized, the paper's is unstated.
+pub const PAPER_FACTOR: f64 = 2.0;
+/// Two functions "agree" (Figs. 1, 6) and two displacement fields point
+/// the same way (Fig. 8) when their correlation over corresponding
+/// vertices is at least this: the one explains at least r² = 64 % of the
+/// other's variance.
+pub const AGREEMENT: f64 = 0.8;
+/// A "clear" class structure (Fig. 9): mean average precision of the
+/// class retrieval at least this (1 when every shape ranks its whole class
+/// before any other shape).
+pub const RETRIEVAL_MAP: f64 = 0.9;
+/// A figure's improvement "works" (Figs. 2, 3) when the coupled measure is
+/// at most this fraction of the Laplacian-basis one.
+pub const IMPROVEMENT: f64 = 0.5;
+/// Shape-DNA (Fig. 9's reference): eigenvalues in the signature after the
+/// zero one (Reuter et al. 2006 use the first few tens).
+pub const SHAPE_DNA_EIGENVALUES: usize = 20;
