@@ -12,14 +12,16 @@ use crate::error::AppsError;
 /// Scores of [`retrieval`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Retrieval {
-    /// The fraction of queries whose first-ranked shape has their class.
+    /// The fraction of the queries whose first-ranked shape has their
+    /// class (queries alone in their class, which cannot hit, left out as
+    /// in the mean average precision).
     pub nearest_neighbor_accuracy: f64,
     /// Mean over the queries with at least one relevant shape of the
     /// average precision $\frac1R\sum_{r=1}^{R} \frac{r}{k_r}$, where $R$ is
     /// the number of relevant shapes and $k_r$ the rank (1-based) of the
     /// $r$-th of them: 1 exactly when every query ranks its whole class first.
     pub mean_average_precision: f64,
-    /// Queries that entered the mean average precision.
+    /// Queries scored: those with at least one other shape of their class.
     pub queries: usize,
 }
 
@@ -36,12 +38,15 @@ pub fn retrieval<T: PartialEq>(d: &Mat<f64>, classes: &[T]) -> Result<Retrieval,
     let (mut hits, mut ap_sum, mut queries) = (0usize, 0.0, 0usize);
     for q in 0..n {
         let ranking = ranking(d, q);
-        if ranking.first().is_some_and(|&j| classes[j] == classes[q]) {
-            hits += 1;
-        }
-        let relevant = ranking.iter().filter(|&&j| classes[j] == classes[q]).count();
+        let relevant = ranking
+            .iter()
+            .filter(|&&j| classes[j] == classes[q])
+            .count();
         if relevant == 0 {
             continue;
+        }
+        if ranking.first().is_some_and(|&j| classes[j] == classes[q]) {
+            hits += 1;
         }
         let mut found = 0usize;
         let mut precision_sum = 0.0;
@@ -61,7 +66,7 @@ pub fn retrieval<T: PartialEq>(d: &Mat<f64>, classes: &[T]) -> Result<Retrieval,
         });
     }
     Ok(Retrieval {
-        nearest_neighbor_accuracy: hits as f64 / n as f64,
+        nearest_neighbor_accuracy: hits as f64 / queries as f64,
         mean_average_precision: ap_sum / queries as f64,
         queries,
     })
@@ -195,8 +200,8 @@ mod tests {
     /// Three shapes of class a and one of b, by hand. Query 0 ranks
     /// (3 b, 1 a, 2 a): AP = (1/2 + 2/3)/2 = 7/12, NN miss. Query 1 ranks
     /// (0 a, 2 a, 3 b): AP 1. Query 2 ranks (1 a, 3 b, 0 a): AP = (1 + 2/3)/2
-    /// = 5/6. Query 3 has no relevant shape (skipped in mAP) and its NN 0 is
-    /// of class a: a miss. NN = 2/4, mAP = (7/12 + 1 + 5/6)/3 = 29/36.
+    /// = 5/6. Query 3 has no relevant shape and is not scored. NN = 2/3,
+    /// mAP = (7/12 + 1 + 5/6)/3 = 29/36.
     #[test]
     fn hand_computed_example() {
         let d = matrix(&[
@@ -207,7 +212,7 @@ mod tests {
         ]);
         // (not symmetric at (1, 2): row q is what ranks for query q)
         let r = retrieval(&d, &["a", "a", "a", "b"]).unwrap();
-        assert_eq!(r.nearest_neighbor_accuracy, 0.5);
+        assert_eq!(r.nearest_neighbor_accuracy, 2.0 / 3.0);
         assert!((r.mean_average_precision - 29.0 / 36.0).abs() < 1e-15);
         assert_eq!(r.queries, 3);
     }
@@ -217,8 +222,9 @@ mod tests {
     fn ties_break_by_index() {
         let d = matrix(&[&[0.0, 1.0, 1.0], &[1.0, 0.0, 1.0], &[1.0, 1.0, 0.0]]);
         let r = retrieval(&d, &["a", "b", "a"]).unwrap();
-        // query 0 ranks (1 b, 2 a): AP 1/2, NN miss; query 2 ranks (0 a, 1 b): AP 1
-        assert_eq!(r.nearest_neighbor_accuracy, 1.0 / 3.0);
+        // query 0 ranks (1 b, 2 a): AP 1/2, NN miss; query 2 ranks (0 a, 1 b):
+        // AP 1, NN hit; query 1 is alone in class b
+        assert_eq!(r.nearest_neighbor_accuracy, 0.5);
         assert_eq!(r.mean_average_precision, 0.75);
     }
 

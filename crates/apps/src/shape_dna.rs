@@ -58,7 +58,10 @@ pub fn shape_dna(eigenvalues: &[f64], area: f64, count: usize) -> Result<Vec<f64
 /// [`AppsError::InvalidParameter`] when the signatures differ in length.
 pub fn shape_dna_distances(signatures: &[Vec<f64>]) -> Result<Mat<f64>, AppsError> {
     let n = signatures.len();
-    if let Some(s) = signatures.iter().position(|s| s.len() != signatures[0].len()) {
+    if let Some(s) = signatures
+        .iter()
+        .position(|s| s.len() != signatures[0].len())
+    {
         return Err(AppsError::InvalidParameter {
             name: "signatures",
             reason: format!(

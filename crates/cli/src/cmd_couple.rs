@@ -528,12 +528,37 @@ pub fn write_outputs(dir: &Path, out: &pipeline::Output, mut report: Value) -> R
     }
     if let Value::Object(m) = &mut report {
         m.insert("converged".into(), json!(coupled.info.converged));
+        m.insert("optimizations".into(), optimizations_json(coupled));
         m.insert("optimizer".into(), optimizer_json(coupled));
     }
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');
     cqhb_mesh::io::write_atomic(&dir.join("couple.json"), &bytes)?;
     Ok(())
+}
+
+/// `{"runs", "unconverged"}`: the optimizer runs of `c` (one, one per band,
+/// none for the closed form) and those that stopped on their budget.
+pub fn optimizations_json(c: &CoupledBases) -> Value {
+    let (runs, unconverged) = optimization_counts(c);
+    json!({"runs": runs, "unconverged": unconverged})
+}
+
+/// The optimizer runs of `c` and how many did not converge (at least one
+/// when the coupling is flagged unconverged).
+pub fn optimization_counts(c: &CoupledBases) -> (usize, usize) {
+    let failed = c
+        .info
+        .optimizer
+        .iter()
+        .filter(|o| !o.stop_reason.is_success())
+        .count();
+    let failed = if c.info.converged {
+        failed
+    } else {
+        failed.max(1)
+    };
+    (c.info.optimizer.len().max(failed), failed)
 }
 
 /// The optimizer's run (one object), the bands' runs (a list) or `null`
@@ -794,7 +819,8 @@ pub struct CoupledPair {
 
 /// Reads both meshes and the correspondences (`spec`, optionally
 /// subsampled on the first mesh), computes both eigenbases and couples them.
-/// A coupling that stops on its budget is an error.
+/// A coupling that stops on its budget is an error (so the reports of
+/// `pose-transfer` and `edit` always count 0 unconverged runs).
 pub fn coupled_pair(
     paths: [&Path; 2],
     spec: &str,

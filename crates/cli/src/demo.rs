@@ -153,6 +153,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             "coupled": r_coupled,
         },
         "converged": coupled.info.converged,
+        "optimizations": crate::cmd_couple::optimizations_json(coupled),
         "seconds": t0.elapsed().as_secs_f64(),
     });
     let mut bytes = serde_json::to_vec_pretty(&demo)?;

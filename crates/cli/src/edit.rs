@@ -115,6 +115,7 @@ pub fn run(args: EditArgs) -> Result<()> {
         "stretching": args.stretching,
         "alpha": (0..alpha.nrows()).map(|i| [alpha[(i, 0)], alpha[(i, 1)], alpha[(i, 2)]]).collect::<Vec<_>>(),
         "off_diag_ratio": p.coupled.info.off_diagonal_ratio,
+        "optimizations": crate::cmd_couple::optimizations_json(&p.coupled),
     });
     let mut bytes = serde_json::to_vec_pretty(&report)?;
     bytes.push(b'\n');

@@ -140,11 +140,10 @@ pub fn run(args: MatchArgs) -> Result<()> {
         ..MatchParams::default()
     };
     let m = match_meshes([&m1.1, &m2.1], &bases[0], &bases[1], &pairs, &params)?;
-    if let Some(c) = &m.coupled
-        && !c.info.converged
-    {
+    if m.unconverged_couplings > 0 {
         eprintln!(
-            "warning: the coupling did not converge (see coupling_converged in match.json); the map is from the last iterate"
+            "warning: {} of {} joint diagonalizations did not converge (see optimizations in match.json); the map is from their best points",
+            m.unconverged_couplings, m.couplings
         );
     }
     if let Some(r) = &m.refinement
@@ -204,6 +203,7 @@ pub fn run(args: MatchArgs) -> Result<()> {
         "initial_fmap_off_diag_ratio": off_diagonal_ratio(m.initial_fmap_12.as_ref()),
         "coupled_off_diag_ratio": m.coupled.as_ref().map(|c| c.info.off_diagonal_ratio.clone()),
         "coupling_converged": m.coupled.as_ref().map(|c| c.info.converged),
+        "optimizations": {"runs": m.couplings, "unconverged": m.unconverged_couplings},
         "refinement": m.refinement.map(|r| json!({
             "measure": if args.auto {
                 "landmark distances of the last anchored round's landmarks (picked on the map)"

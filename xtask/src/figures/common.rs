@@ -101,7 +101,11 @@ impl Runs {
             .filter(|o| !o.stop_reason.is_success())
             .count();
         self.total += runs;
-        self.unconverged += if c.info.converged { failed } else { failed.max(1) };
+        self.unconverged += if c.info.converged {
+            failed
+        } else {
+            failed.max(1)
+        };
     }
 }
 
@@ -171,7 +175,9 @@ pub fn procrustes_fit(x: &[[f64; 3]], y: &[[f64; 3]]) -> f64 {
     };
     let (xc, yc) = (centred(x), centred(y));
     let norm2 = |p: &[[f64; 3]]| -> f64 { p.iter().flatten().map(|v| v * v).sum() };
-    let cross = Mat::<f64>::from_fn(3, 3, |i, j| xc.iter().zip(&yc).map(|(a, b)| a[i] * b[j]).sum());
+    let cross = Mat::<f64>::from_fn(3, 3, |i, j| {
+        xc.iter().zip(&yc).map(|(a, b)| a[i] * b[j]).sum()
+    });
     // The best fit explains (Σ singular values)² / (‖X‖² ‖Y‖²) of X's spread.
     let Ok(s) = cross.singular_values() else {
         return f64::NAN;

@@ -112,7 +112,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"k": K, "k_prime": K_PRIME, "near_isometric": "horse-reference ↔ horse-01, 40 farthest points (paper: two elephant poses)", "non_isometric": "cat ↔ lion, markers-55, lion2cat as truth (paper: elephant–horse)"}),
         numbers: serde_json::Value::Object(numbers),
         paper: "visual: coupled ≈ diagonal".into(),
-        criterion: format!("off/diag ratio of the functional map C of the known correspondence, per pair: coupled at most {IMPROVEMENT} of the Laplacian-basis one; holds when both pairs pass, partly when one does"),
+        criterion: format!(
+            "off/diag ratio of the functional map C of the known correspondence, per pair: coupled at most {IMPROVEMENT} of the Laplacian-basis one; holds when both pairs pass, partly when one does"
+        ),
         checks,
         claim,
         optimizations: runs,

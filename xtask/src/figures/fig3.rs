@@ -101,10 +101,15 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             "off_diag_ratio": c.info.off_diagonal_ratio,
         }),
         paper: "visual: fails with Laplacian bases, works with coupled ones".into(),
-        criterion: format!("the transferred low frequencies must change the camel's pose without tearing it: its mean vertex displacement (÷ bounding-box diagonal) in coupled bases at most {IMPROVEMENT} of that in separate Laplacian bases; holds or does not hold"),
+        criterion: format!(
+            "the transferred low frequencies must change the camel's pose without tearing it: its mean vertex displacement (÷ bounding-box diagonal) in coupled bases at most {IMPROVEMENT} of that in separate Laplacian bases; holds or does not hold"
+        ),
         checks: vec![Check::new(
             d_cpl <= IMPROVEMENT * d_lap,
-            format!("coupled displacement ≤ {IMPROVEMENT} × Laplacian: {d_cpl:.3} vs {d_lap:.3} (× {:.2})", d_cpl / d_lap),
+            format!(
+                "coupled displacement ≤ {IMPROVEMENT} × Laplacian: {d_cpl:.3} vs {d_lap:.3} (× {:.2})",
+                d_cpl / d_lap
+            ),
         )],
         claim: format!(
             "in separate Laplacian bases the camel's vertices move {d_lap:.3} of its diagonal on average, in coupled bases {d_cpl:.3}."

@@ -123,25 +123,52 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             .unwrap_or_default()
     };
     let (near_iso, non_iso, humanoids) = (f("near_isometric"), f("non_isometric"), f("humanoids"));
-    let fmt = |v: &[f64]| v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join("/");
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join("/")
+    };
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let paper_humanoids = mean(&paper::FIG4_HUMANOIDS);
     let checks = vec![
         Check::new(
-            near_iso.iter().zip(paper::FIG4_NEAR_ISOMETRIC).all(|(o, p)| near(*o, p)),
-            format!("near-isometric within × {PAPER_FACTOR} of the paper: {} vs {:?}", fmt(&near_iso), paper::FIG4_NEAR_ISOMETRIC),
+            near_iso
+                .iter()
+                .zip(paper::FIG4_NEAR_ISOMETRIC)
+                .all(|(o, p)| near(*o, p)),
+            format!(
+                "near-isometric within × {PAPER_FACTOR} of the paper: {} vs {:?}",
+                fmt(&near_iso),
+                paper::FIG4_NEAR_ISOMETRIC
+            ),
         ),
         Check::new(
-            non_iso.iter().zip(paper::FIG4_NON_ISOMETRIC).all(|(o, p)| near(*o, p)),
-            format!("non-isometric within × {PAPER_FACTOR} of the paper: {} vs {:?}", fmt(&non_iso), paper::FIG4_NON_ISOMETRIC),
+            non_iso
+                .iter()
+                .zip(paper::FIG4_NON_ISOMETRIC)
+                .all(|(o, p)| near(*o, p)),
+            format!(
+                "non-isometric within × {PAPER_FACTOR} of the paper: {} vs {:?}",
+                fmt(&non_iso),
+                paper::FIG4_NON_ISOMETRIC
+            ),
         ),
         Check::new(
             near(mean(&humanoids), paper_humanoids),
-            format!("humanoids' mean within × {PAPER_FACTOR} of the paper's readable values' mean: {:.3} vs {paper_humanoids:.3}", mean(&humanoids)),
+            format!(
+                "humanoids' mean within × {PAPER_FACTOR} of the paper's readable values' mean: {:.3} vs {paper_humanoids:.3}",
+                mean(&humanoids)
+            ),
         ),
         Check::new(
-            near_iso.iter().fold(0.0, |a: f64, b| a.max(*b)) < non_iso.iter().fold(f64::INFINITY, |a: f64, b| a.min(*b)),
-            format!("near-isometric pair more diagonal than the non-isometric one: {} vs {}", fmt(&near_iso), fmt(&non_iso)),
+            near_iso.iter().fold(0.0, |a: f64, b| a.max(*b))
+                < non_iso.iter().fold(f64::INFINITY, |a: f64, b| a.min(*b)),
+            format!(
+                "near-isometric pair more diagonal than the non-isometric one: {} vs {}",
+                fmt(&near_iso),
+                fmt(&non_iso)
+            ),
         ),
     ];
     let claim = format!(
@@ -163,7 +190,9 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             paper::FIG4_NON_ISOMETRIC,
             paper::FIG4_HUMANOIDS
         ),
-        criterion: format!("ours within a factor {PAPER_FACTOR} of each number the paper reports, and near-isometric shapes more diagonal than non-isometric ones; holds when every check passes, does not hold when none does"),
+        criterion: format!(
+            "ours within a factor {PAPER_FACTOR} of each number the paper reports, and near-isometric shapes more diagonal than non-isometric ones; holds when every check passes, does not hold when none does"
+        ),
         checks,
         claim,
         optimizations: runs,

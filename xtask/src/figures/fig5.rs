@@ -21,7 +21,9 @@ use super::{Check, Figure, Options};
 use cqhb_apps::pipeline::subsample;
 
 /// The two humans, the ten true correspondences and all of them.
-fn setup(data: &Path) -> Result<(Shape, Shape, Vec<[u32; 2]>, Vec<[u32; 2]>)> {
+type Setup = (Shape, Shape, Vec<[u32; 2]>, Vec<[u32; 2]>);
+
+fn setup(data: &Path) -> Result<Setup> {
     let (shapes, lists) = tosca(data, "tosca-iso", &["david0", "david1"], K_PRIME)?;
     let truth = pairs_from_lists(&lists[0], &lists[1])?;
     let [a, b]: [Shape; 2] = shapes
@@ -116,12 +118,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         .compose(&[Panel::new(plot, String::new())])?
         .save_png(&png)?;
     let first: Vec<f64> = ratios.iter().map(|r| r[0]).collect();
-    let rising = |s: usize| {
-        ratios
-            .windows(2)
-            .filter(|w| w[1][s] >= w[0][s])
-            .count()
-    };
+    let rising = |s: usize| ratios.windows(2).filter(|w| w[1][s] >= w[0][s]).count();
     let steps = ratios.len() - 1;
     let within: Vec<bool> = first[1..]
         .iter()
@@ -141,11 +138,17 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "errors_of_diameter": FIG5_ERRORS, "k": K, "k_prime": K_PRIME, "diameter": diameter}),
         numbers: json!({"off_diag_ratio": ratios}),
         paper: format!("first shape at 1, 3, 6, 15 %: {:?}", paper_fig5::RATIOS),
-        criterion: format!("the paper's claim is graceful degradation: the off/diag ratio rises with the correspondence error at every step, on both shapes; and its numbers: ours within a factor {PAPER_FACTOR} of the first shape's at 1, 3, 6, 15 %; holds when every check passes, does not hold when none does"),
+        criterion: format!(
+            "the paper's claim is graceful degradation: the off/diag ratio rises with the correspondence error at every step, on both shapes; and its numbers: ours within a factor {PAPER_FACTOR} of the first shape's at 1, 3, 6, 15 %; holds when every check passes, does not hold when none does"
+        ),
         checks: vec![
             Check::new(
                 rising(0) == steps && rising(1) == steps,
-                format!("monotone rise: {} and {} of {steps} steps rise", rising(0), rising(1)),
+                format!(
+                    "monotone rise: {} and {} of {steps} steps rise",
+                    rising(0),
+                    rising(1)
+                ),
             ),
             Check::new(
                 within.iter().all(|&w| w),
@@ -214,11 +217,18 @@ pub fn run_fig6(data: &Path, o: &Options) -> Result<Figure> {
         parameters: json!({"pair": "tosca-iso david0 ↔ david1", "points": FIG5_POINTS, "error_of_diameter": e, "k": K}),
         numbers: json!({"off_diag_ratio": c.info.off_diagonal_ratio, "agreement": {"coupled": r, "laplacian": r_eig}}),
         paper: "visual: the coupled functions still agree".into(),
-        criterion: format!("agreement of function j = correlation of david0's coupled function j carried by the ground truth (5000 rows) with david1's; one check per function shown, agree when ≥ {AGREEMENT}; holds when all agree, does not hold when none does"),
+        criterion: format!(
+            "agreement of function j = correlation of david0's coupled function j carried by the ground truth (5000 rows) with david1's; one check per function shown, agree when ≥ {AGREEMENT}; holds when all agree, does not hold when none does"
+        ),
         checks: r
             .iter()
             .enumerate()
-            .map(|(j, &x)| Check::new(x >= AGREEMENT, format!("coupled function {}: r = {x:.3}", j + 1)))
+            .map(|(j, &x)| {
+                Check::new(
+                    x >= AGREEMENT,
+                    format!("coupled function {}: r = {x:.3}", j + 1),
+                )
+            })
             .collect(),
         claim: format!(
             "with 15 % correspondence error, {} of {shown} coupled functions of the two poses agree (separate eigenfunctions: {} of {shown}); off/diag ratios {:.3} / {:.3}.",

@@ -145,10 +145,20 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             "off_diag_ratio": c.info.off_diagonal_ratio,
         }),
         paper: "visual: the lion follows the cat's edit".into(),
-        criterion: format!("the lion follows the cat's edit when the two displacement fields, compared through the dense lion2cat map, point the same way (cosine of the stacked 3-vectors ≥ {AGREEMENT}) and the lion's most displaced vertex lies where the cat moves at least half its maximum; holds when both pass, partly when one does"),
+        criterion: format!(
+            "the lion follows the cat's edit when the two displacement fields, compared through the dense lion2cat map, point the same way (cosine of the stacked 3-vectors ≥ {AGREEMENT}) and the lion's most displaced vertex lies where the cat moves at least half its maximum; holds when both pass, partly when one does"
+        ),
         checks: vec![
-            Check::new(direction >= AGREEMENT, format!("direction: cosine {direction:.3}")),
-            Check::new(region >= 0.5, format!("region: the cat moves {region:.2} of its maximum at the image of the lion's most displaced vertex")),
+            Check::new(
+                direction >= AGREEMENT,
+                format!("direction: cosine {direction:.3}"),
+            ),
+            Check::new(
+                region >= 0.5,
+                format!(
+                    "region: the cat moves {region:.2} of its maximum at the image of the lion's most displaced vertex"
+                ),
+            ),
         ],
         claim: format!(
             "the same spectral coefficients move the lion up to {:.3} of its diagonal (cat {:.3}); direction agreement {direction:.3}, region agreement {region:.2}.",

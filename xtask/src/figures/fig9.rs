@@ -9,16 +9,17 @@
 //! shapes. Two collections: tosca-iso (31 shapes, 8 classes; the paper: 25
 //! shapes) and, for poses outside that set, tosca-noniso (7 men, 5 gorillas).
 
+use std::io::IsTerminal;
 use std::path::Path;
 
 use anyhow::Result;
+use cqhb_apps::SpectralBasis;
 use cqhb_apps::matching::MatchParams;
 use cqhb_apps::retrieval::{GroupSeparation, Retrieval, group_separation, retrieval};
 use cqhb_apps::shape_dna::{shape_dna, shape_dna_distances};
 use cqhb_apps::similarity::{
     AutoSimilarity, SimilarityParams, auto_dissimilarity_matrix_with_progress,
 };
-use cqhb_apps::SpectralBasis;
 use cqhb_joint::CoupleParams;
 use cqhb_mesh::TriMesh;
 use cqhb_render::layout::Grid;
@@ -62,7 +63,10 @@ fn collection(data: &Path, folder: &str) -> Result<Vec<String>> {
         .collect();
     v.sort_by_key(|n| {
         let class = class_of(n);
-        let num: u32 = n[class.len()..].trim_start_matches('_').parse().unwrap_or(0);
+        let num: u32 = n[class.len()..]
+            .trim_start_matches('_')
+            .parse()
+            .unwrap_or(0);
         (class, num)
     });
     Ok(v)
@@ -160,11 +164,16 @@ fn evaluate(
         couple: CoupleParams::new(K),
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    let terminal = std::io::stderr().is_terminal();
     let progress = |done: usize, total: usize| {
-        if done % 10 == 0 || done == total {
+        if terminal {
             eprint!("\r  fig. 9, {folder}: {done}/{total} pairs");
-            if done == total {
+        }
+        if done == total {
+            if terminal {
                 eprintln!();
+            } else {
+                eprintln!("  fig. 9, {folder}: {total} pairs");
             }
         }
     };
@@ -210,7 +219,13 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let noniso_shapes = load("tosca-noniso", &noniso_names)?;
     let mut runs = Runs::default();
     let iso = evaluate("tosca-iso", &iso_shapes, &iso_names, true, &mut runs)?;
-    let noniso = evaluate("tosca-noniso", &noniso_shapes, &noniso_names, false, &mut runs)?;
+    let noniso = evaluate(
+        "tosca-noniso",
+        &noniso_shapes,
+        &noniso_names,
+        false,
+        &mut runs,
+    )?;
     let iso_classes: Vec<String> = iso_shapes.iter().map(|s| class_of(&s.name)).collect();
     let dna_all_bases: Vec<&SpectralBasis> = iso_shapes.iter().map(|s| &s.basis).collect();
     let dna_all = Scores::of(
@@ -220,24 +235,20 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     )?;
 
     let size = if o.quick { (300, 280) } else { (560, 520) };
-    let count = |names: &[String]| {
-        let mut c: Vec<String> = names.iter().map(|n| class_of(n)).collect();
-        c.dedup();
-        c.len()
-    };
     let mut panels = Vec::new();
-    for (label, e) in [("tosca-iso", &iso), ("tosca-noniso", &noniso)] {
+    for (label, e) in [("iso", &iso), ("noniso", &noniso)] {
         let title = |what: &str, s: &Scores| {
             format!(
-                "{label} {what}, {} shapes ({} classes): NN {:.2}, mAP {:.2}",
-                e.names.len(),
-                count(&e.names),
-                s.retrieval.nearest_neighbor_accuracy,
-                s.retrieval.mean_average_precision
+                "{label} {what}: NN {:.2}, mAP {:.2}",
+                s.retrieval.nearest_neighbor_accuracy, s.retrieval.mean_average_precision
             )
         };
         panels.push(matrix_panel(&e.jd, size, title("JD (auto)", &e.jd_scores))?);
-        panels.push(matrix_panel(&e.dna, size, title("Shape-DNA", &e.dna_scores))?);
+        panels.push(matrix_panel(
+            &e.dna,
+            size,
+            title("Shape-DNA", &e.dna_scores),
+        )?);
     }
     let png = o.out.join("fig9.png");
     Grid::new(2, size.0, size.1)
@@ -281,7 +292,15 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             ),
         ),
     ];
-    let versus = |a: f64, b: f64| if a > b { "above" } else if a < b { "below" } else { "equal to" };
+    let versus = |a: f64, b: f64| {
+        if a > b {
+            "above"
+        } else if a < b {
+            "below"
+        } else {
+            "equal to"
+        }
+    };
     let claim = format!(
         "from automatic correspondences, JD retrieves tosca-iso classes at mAP {:.3} / NN {:.2}, {} Shape-DNA's {:.3} / {:.2} on the same shapes (Shape-DNA on all {} tosca-iso shapes: {:.3} / {:.2}); on tosca-noniso JD {:.3} / {:.2}, Shape-DNA {:.3} / {:.2}.",
         map(ij),
@@ -317,8 +336,11 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
             "tosca_iso": {"jd": iso.jd_scores.json(), "shape_dna": iso.dna_scores.json(), "shape_dna_all_shapes": dna_all.json()},
             "tosca_noniso": {"jd": noniso.jd_scores.json(), "shape_dna": noniso.dna_scores.json()},
         }),
-        paper: "visual: class blocks and two- vs four-legged super-classes (25 shapes, 8 classes)".into(),
-        criterion: format!("clear class blocks = JD class retrieval at mAP ≥ {RETRIEVAL_MAP} (1: every shape ranks its whole class first), on tosca-iso and on tosca-noniso; super-classes = two-legged (david, michael, victoria) and four-legged (cat, dog, horse, wolf) shapes closer within than across (centaur left out); holds when every check passes, does not hold when none does; Shape-DNA is the reference, not a check"),
+        paper: "visual: class blocks and two- vs four-legged super-classes (25 shapes, 8 classes)"
+            .into(),
+        criterion: format!(
+            "clear class blocks = JD class retrieval at mAP ≥ {RETRIEVAL_MAP} (1: every shape ranks its whole class first), on tosca-iso and on tosca-noniso; super-classes = two-legged (david, michael, victoria) and four-legged (cat, dog, horse, wolf) shapes closer within than across (centaur left out); holds when every check passes, does not hold when none does; Shape-DNA is the reference, not a check"
+        ),
         checks,
         claim,
         optimizations: runs,

@@ -221,6 +221,16 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
 
+    /// All checks passing → holds, none → does not hold, some → partly.
+    #[test]
+    fn verdict_from_checks() {
+        let c = |p: bool| Check::new(p, String::new());
+        assert_eq!(Verdict::of(&[c(true), c(true)]), Verdict::Holds);
+        assert_eq!(Verdict::of(&[c(true), c(false)]), Verdict::Partly);
+        assert_eq!(Verdict::of(&[c(false), c(false)]), Verdict::DoesNotHold);
+        assert_eq!(Verdict::of(&[]), Verdict::DoesNotHold);
+    }
+
     /// Every figure's pipeline runs (quick) and writes a non-empty PNG.
     #[test]
     fn quick_run_writes_every_figure() {

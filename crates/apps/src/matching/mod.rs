@@ -152,6 +152,12 @@ pub struct Match {
     pub icp_iterations: usize,
     /// Re-coupling rounds done.
     pub recouple_rounds: usize,
+    /// Joint diagonalizations run: one per coupling round of the coupled
+    /// methods (the first and each re-coupling), none otherwise.
+    pub couplings: usize,
+    /// Of [`couplings`](Self::couplings), those that stopped on their
+    /// iteration budget (their best point was used).
+    pub unconverged_couplings: usize,
     /// Seconds: coupling, functional map, point map and refinement.
     pub seconds: MatchSeconds,
     /// The anchored method's check of its refinement (`None` for the
@@ -272,6 +278,8 @@ pub fn match_meshes(
         coupled: None,
         icp_iterations: 0,
         recouple_rounds: 0,
+        couplings: 0,
+        unconverged_couplings: 0,
         seconds: MatchSeconds {
             couple: 0.0,
             fmap: 0.0,
@@ -356,6 +364,7 @@ pub fn match_shapes(
     let (mut couple_seconds, mut fmap_seconds) = (0.0, 0.0);
     let mut coupling_pairs = pairs.to_vec();
     let mut rounds = 0;
+    let (mut couplings, mut unconverged_couplings) = (0, 0);
     let (coupled, initial, first_p2p) = loop {
         let t0 = Instant::now();
         let coupled = match params.method {
@@ -376,6 +385,10 @@ pub fn match_shapes(
             }
             MatchMethod::Laplacian | MatchMethod::Anchored | MatchMethod::Auto => None,
         };
+        if let Some(c) = &coupled {
+            couplings += 1;
+            unconverged_couplings += usize::from(!c.info.converged);
+        }
         couple_seconds += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
@@ -479,6 +492,8 @@ pub fn match_shapes(
         coupled,
         icp_iterations,
         recouple_rounds: rounds,
+        couplings,
+        unconverged_couplings,
         seconds: MatchSeconds {
             couple: couple_seconds,
             fmap: fmap_seconds,
