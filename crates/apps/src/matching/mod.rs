@@ -152,6 +152,12 @@ pub struct Match {
     pub icp_iterations: usize,
     /// Re-coupling rounds done.
     pub recouple_rounds: usize,
+    /// Joint diagonalizations run: one per coupling round of the coupled
+    /// methods (the first and each re-coupling), none otherwise.
+    pub couplings: usize,
+    /// Of [`couplings`](Self::couplings), those that stopped on their
+    /// iteration budget (their best point was used).
+    pub unconverged_couplings: usize,
     /// Seconds: coupling, functional map, point map and refinement.
     pub seconds: MatchSeconds,
     /// The anchored method's check of its refinement (`None` for the
@@ -313,6 +319,8 @@ fn auto_or_anchored(
         coupled: None,
         icp_iterations: 0,
         recouple_rounds: 0,
+        couplings: 0,
+        unconverged_couplings: 0,
         seconds: MatchSeconds {
             couple: 0.0,
             fmap: 0.0,
@@ -397,6 +405,7 @@ pub fn match_shapes(
     let (mut couple_seconds, mut fmap_seconds) = (0.0, 0.0);
     let mut coupling_pairs = pairs.to_vec();
     let mut rounds = 0;
+    let (mut couplings, mut unconverged_couplings) = (0, 0);
     let (coupled, initial, first_p2p) = loop {
         let t0 = Instant::now();
         let coupled = match params.method {
@@ -417,6 +426,10 @@ pub fn match_shapes(
             }
             MatchMethod::Laplacian | MatchMethod::Anchored | MatchMethod::Auto => None,
         };
+        if let Some(c) = &coupled {
+            couplings += 1;
+            unconverged_couplings += usize::from(!c.info.converged);
+        }
         couple_seconds += t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
         let (phi_1, phi_2): (MatRef<'_, f64>, MatRef<'_, f64>) = match &coupled {
@@ -520,6 +533,8 @@ pub fn match_shapes(
         coupled,
         icp_iterations,
         recouple_rounds: rounds,
+        couplings,
+        unconverged_couplings,
         seconds: MatchSeconds {
             couple: couple_seconds,
             fmap: fmap_seconds,
