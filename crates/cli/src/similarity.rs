@@ -292,6 +292,8 @@ pub fn write_result(
     let n = d.nrows();
     let classes: Vec<String> = head.meshes.iter().map(|m| class_of(m)).collect();
     let accuracy = nearest_neighbor_accuracy(d, &classes);
+    // scored only over the shapes with another of their class (None: none has)
+    let ranking = cqhb_apps::retrieval::retrieval(d, &classes).ok();
     let staging = Staging::new(out, LAYOUT)?;
     cqhb_mesh::io::write_atomic(
         &staging.path().join("dissimilarity.npy"),
@@ -313,6 +315,8 @@ pub fn write_result(
         "k_prime": head.k_prime,
         "dissimilarity": (0..n).map(|i| (0..n).map(|j| d[(i, j)]).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "nearest_neighbor_accuracy": accuracy,
+        "mean_average_precision": ranking.map(|r| r.mean_average_precision),
+        "retrieval_queries": ranking.map(|r| r.queries),
         "unconverged_pairs": info.unconverged,
         "optimizations": {
             "runs": n * n.saturating_sub(1) / 2 * head.couplings_per_pair,

@@ -538,7 +538,8 @@ fn unconverged_couplings_are_counted_and_warned_about() {
     );
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(
-        r.stderr.contains("of 10 pairs stopped on its iteration budget"),
+        r.stderr
+            .contains("of 10 pairs stopped on its iteration budget"),
         "{}",
         r.stderr
     );
