@@ -180,7 +180,10 @@ fn evaluate(
     let (jd, info) =
         auto_dissimilarity_matrix_with_progress(&meshes, &bases, &auto, &params, &progress)?;
     let n = names.len();
-    runs.total += n * (n - 1) / 2;
+    // one joint diagonalization per pair and direction; a pair is listed
+    // unconverged when either of its runs is (counted once)
+    let per_pair = if auto.both_directions { 2 } else { 1 };
+    runs.total += per_pair * n * (n - 1) / 2;
     runs.unconverged += info.unconverged.len();
     let dna = shape_dna_distances(&signatures(&bases)?)?;
     Ok(Evaluation {
