@@ -574,7 +574,9 @@ pub struct SimilarityArgs {
     pub meshes: Vec<PathBuf>,
     /// One index list per mesh, line-aligned across meshes (TOSCA's .vts),
     /// in the order of the meshes. Without them every pair is coupled from
-    /// correspondences of the automatic matcher (`cqhb match --auto`).
+    /// correspondences of the automatic matcher's landmark-free map (`cqhb
+    /// match --auto` before its refinement), matched both ways, the lower
+    /// ratio kept.
     #[arg(long, num_args = 2..)]
     pub landmarks: Vec<PathBuf>,
     /// Indices in the --landmarks files start at 1 (TOSCA's .vts are; default 0).
