@@ -540,25 +540,8 @@ pub fn write_outputs(dir: &Path, out: &pipeline::Output, mut report: Value) -> R
 /// `{"runs", "unconverged"}`: the optimizer runs of `c` (one, one per band,
 /// none for the closed form) and those that stopped on their budget.
 pub fn optimizations_json(c: &CoupledBases) -> Value {
-    let (runs, unconverged) = optimization_counts(c);
+    let (runs, unconverged) = c.optimizer_runs();
     json!({"runs": runs, "unconverged": unconverged})
-}
-
-/// The optimizer runs of `c` and how many did not converge (at least one
-/// when the coupling is flagged unconverged).
-pub fn optimization_counts(c: &CoupledBases) -> (usize, usize) {
-    let failed = c
-        .info
-        .optimizer
-        .iter()
-        .filter(|o| !o.stop_reason.is_success())
-        .count();
-    let failed = if c.info.converged {
-        failed
-    } else {
-        failed.max(1)
-    };
-    (c.info.optimizer.len().max(failed), failed)
 }
 
 /// The optimizer's run (one object), the bands' runs (a list) or `null`

@@ -20,6 +20,18 @@ pub struct Shape {
     pub basis: SpectralBasis,
 }
 
+/// The dense ground-truth map `cat-lion/lion2cat.txt`: for each lion
+/// vertex, its cat vertex (independent of the coupling markers).
+pub fn lion2cat(data: &Path, cat: &TriMesh, lion: &TriMesh) -> Result<Vec<usize>> {
+    let map = cqhb_mesh::corr::read_dense_map(
+        data.join("cat-lion/lion2cat.txt"),
+        cqhb_mesh::corr::IndexBase::Zero,
+        lion.n_vertices(),
+        cat.n_vertices(),
+    )?;
+    Ok(map.into_iter().map(|v| v as usize).collect())
+}
+
 /// Reads `rel` (relative to the data folder) and computes its eigenbasis.
 pub fn shape(data: &Path, rel: &str, k_prime: usize) -> Result<Shape> {
     let mut v = shapes(data, &[rel], k_prime)?;
@@ -93,19 +105,9 @@ pub struct Runs {
 impl Runs {
     /// Counts the optimizer runs of `c` (one per band; none for the closed form).
     pub fn record(&mut self, c: &CoupledBases) {
-        let runs = c.info.optimizer.len();
-        let failed = c
-            .info
-            .optimizer
-            .iter()
-            .filter(|o| !o.stop_reason.is_success())
-            .count();
+        let (runs, failed) = c.optimizer_runs();
         self.total += runs;
-        self.unconverged += if c.info.converged {
-            failed
-        } else {
-            failed.max(1)
-        };
+        self.unconverged += failed;
     }
 }
 

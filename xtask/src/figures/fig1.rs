@@ -4,12 +4,12 @@
 use std::path::Path;
 
 use anyhow::Result;
-use cqhb_mesh::corr::{IndexBase, read_dense_map, read_pairs};
+use cqhb_mesh::corr::{IndexBase, read_pairs};
 use cqhb_render::Camera;
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{Runs, agreement, column, couple, mesh_panel, shape};
+use super::common::{Runs, agreement, column, couple, lion2cat, mesh_panel, shape};
 use super::params::{AGREEMENT, FIG1_FUNCTIONS, K, K_PRIME};
 use super::{Check, Figure, Options};
 
@@ -27,16 +27,11 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     let c = couple(&[&cat, &lion], vec![(0, 1, pairs.clone())], K, &mut runs)?;
     // The dense lion→cat map (independent of the 55 coupling markers) carries
     // each cat function onto the lion.
-    let lion2cat = read_dense_map(
-        data.join("cat-lion/lion2cat.txt"),
-        IndexBase::Zero,
-        lion.mesh.n_vertices(),
-        cat.mesh.n_vertices(),
-    )?;
+    let lion2cat = lion2cat(data, &cat.mesh, &lion.mesh)?;
     let map: Vec<[usize; 2]> = lion2cat
         .iter()
         .enumerate()
-        .map(|(l, &c)| [c as usize, l])
+        .map(|(l, &c)| [c, l])
         .collect();
     let r = |a, b| -> Vec<f64> {
         (1..=FIG1_FUNCTIONS)

@@ -7,11 +7,11 @@ use std::path::Path;
 
 use anyhow::Result;
 use cqhb_apps::fmap::{fmap_from_p2p, off_diagonal_ratio};
-use cqhb_mesh::corr::{IndexBase, read_dense_map, read_pairs};
+use cqhb_mesh::corr::{IndexBase, read_pairs};
 use cqhb_render::layout::Grid;
 use serde_json::json;
 
-use super::common::{Runs, couple, matrix_panel, shape};
+use super::common::{Runs, couple, lion2cat, matrix_panel, shape};
 use super::params::{IMPROVEMENT, K, K_PRIME, NEAR_ISOMETRIC_POINTS};
 use super::{Check, Figure, Options};
 use cqhb_apps::pipeline::subsample;
@@ -36,15 +36,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         shape(data, "cat-lion/cat-reference.obj", K_PRIME)?,
         shape(data, "cat-lion/lion-reference.obj", K_PRIME)?,
     );
-    let lion2cat: Vec<usize> = read_dense_map(
-        data.join("cat-lion/lion2cat.txt"),
-        IndexBase::Zero,
-        lion.mesh.n_vertices(),
-        cat.mesh.n_vertices(),
-    )?
-    .into_iter()
-    .map(|v| v as usize)
-    .collect();
+    let lion2cat = lion2cat(data, &cat.mesh, &lion.mesh)?;
     let markers = read_pairs(
         data.join("cat-lion/markers-55.txt"),
         IndexBase::Zero,

@@ -7,12 +7,12 @@ use std::path::Path;
 use anyhow::Result;
 use cqhb_apps::editing::{EditParams, displaced, spectral_edit};
 use cqhb_mesh::TriMesh;
-use cqhb_mesh::corr::{IndexBase, read_dense_map, read_pairs};
+use cqhb_mesh::corr::{IndexBase, read_pairs};
 use cqhb_render::layout::{Grid, Panel};
 use cqhb_render::{Camera, MeshParams, render_mesh};
 use serde_json::json;
 
-use super::common::{Runs, couple, shape};
+use super::common::{Runs, couple, lion2cat, shape};
 use super::params::{AGREEMENT, K, K_PRIME};
 use super::{Check, Figure, Options};
 
@@ -107,17 +107,12 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     }
     // Does the lion follow? Its displacement against the cat's carried by
     // the dense lion→cat map (independent of the coupling markers).
-    let lion2cat = read_dense_map(
-        data.join("cat-lion/lion2cat.txt"),
-        IndexBase::Zero,
-        lion.mesh.n_vertices(),
-        cat.mesh.n_vertices(),
-    )?;
+    let lion2cat = lion2cat(data, &cat.mesh, &lion.mesh)?;
     let (d_cat, d_lion) = (&fields[0], &fields[1]);
     let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let (mut num, mut n_cat, mut n_lion) = (0.0, 0.0, 0.0);
     for (l, &c) in lion2cat.iter().enumerate() {
-        let (a, b) = (&d_cat[c as usize], &d_lion[l]);
+        let (a, b) = (&d_cat[c], &d_lion[l]);
         num += dot(a, b);
         n_cat += dot(a, a);
         n_lion += dot(b, b);

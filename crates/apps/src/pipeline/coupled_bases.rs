@@ -107,6 +107,26 @@ pub struct CoupledBases {
     pub info: Info,
 }
 
+impl CoupledBases {
+    /// The optimizer's runs (one, one per band, none for the closed form)
+    /// and how many stopped on their budget, at least one when the
+    /// coupling is flagged unconverged.
+    pub fn optimizer_runs(&self) -> (usize, usize) {
+        let failed = self
+            .info
+            .optimizer
+            .iter()
+            .filter(|o| !o.stop_reason.is_success())
+            .count();
+        let failed = if self.info.converged {
+            failed
+        } else {
+            failed.max(1)
+        };
+        (self.info.optimizer.len().max(failed), failed)
+    }
+}
+
 /// Couples the eigenbases `bases` through point correspondences (a graph
 /// over the shapes, one [`Correspondence`] per edge) by optimization
 /// ([`Method::Optimize`], $V = I$): [`couple`] for the common case.
