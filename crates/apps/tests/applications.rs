@@ -257,4 +257,38 @@ fn similarity_from_automatic_correspondences_shows_the_class_blocks() {
     )
     .unwrap();
     assert_two_classes(&d);
+
+    // both ways, the lower ratio: the one-way matrices of the two orders
+    // of the shapes, pair by pair (up to the optimizer's tolerance: the
+    // reversed order solves the same problem with the shapes swapped)
+    let one_way = AutoSimilarity {
+        both_directions: false,
+        ..AutoSimilarity::default()
+    };
+    let forward =
+        auto_dissimilarity_matrix_with_progress(&mesh_refs, &refs, &one_way, &params, &|_, _| {})
+            .unwrap()
+            .0;
+    let (rev_meshes, rev_refs): (Vec<_>, Vec<_>) =
+        mesh_refs.iter().rev().zip(refs.iter().rev()).unzip();
+    let backward = auto_dissimilarity_matrix_with_progress(
+        &rev_meshes,
+        &rev_refs,
+        &one_way,
+        &params,
+        &|_, _| {},
+    )
+    .unwrap()
+    .0;
+    for i in 0..4 {
+        for j in 0..4 {
+            let b = backward[(3 - i, 3 - j)];
+            let expected = forward[(i, j)].min(b);
+            assert!(
+                (d[(i, j)] - expected).abs() <= 1e-4 * expected,
+                "({i}, {j}): {} against {expected}",
+                d[(i, j)]
+            );
+        }
+    }
 }

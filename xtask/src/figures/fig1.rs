@@ -28,11 +28,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
     // The dense lion→cat map (independent of the 55 coupling markers) carries
     // each cat function onto the lion.
     let lion2cat = lion2cat(data, &cat.mesh, &lion.mesh)?;
-    let map: Vec<[usize; 2]> = lion2cat
-        .iter()
-        .enumerate()
-        .map(|(l, &c)| [c, l])
-        .collect();
+    let map: Vec<[usize; 2]> = lion2cat.iter().enumerate().map(|(l, &c)| [c, l]).collect();
     let r = |a, b| -> Vec<f64> {
         (1..=FIG1_FUNCTIONS)
             .map(|j| agreement(a, b, &map, j))
