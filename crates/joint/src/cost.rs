@@ -28,6 +28,18 @@ pub trait Cost {
         false
     }
 
+    /// Rebuilds the preconditioner as a model of the Hessian at the point
+    /// `x` with Euclidean gradient `egrad` (`Some`), or restores the
+    /// point-independent one (`None`); returns whether the cost has such a
+    /// rebuilt form (the default: `false`, nothing changes). The trust
+    /// region calls it with `Some` at the points where its inner solves run
+    /// long, and with `None` before and after a run, so a run's result does
+    /// not depend on earlier runs.
+    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
+        let _ = point;
+        false
+    }
+
     /// [`Cost::precondition`] applied to several vectors at once, each
     /// stored *flat*: the factors one after another, each column-major (a
     /// cost can then read its preconditioner's data once for all of them).
@@ -123,6 +135,10 @@ impl<C: Cost + ?Sized> Cost for &C {
 
     fn precondition(&self, x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
         (**self).precondition(x, xi)
+    }
+
+    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
+        (**self).adapt_preconditioner(point)
     }
 
     fn precondition_flat(&self, x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {

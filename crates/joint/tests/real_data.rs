@@ -82,3 +82,66 @@ fn cat_and_lion_couple_by_markers() {
         assert!(*r <= 0.1, "shape {s}: off/diag ratio {r}");
     }
 }
+
+/// The preconditioner rebuilt at the point where inner solves run long
+/// (`TrustRegionParams::rebuild_after`, default) reaches the same minimum
+/// on cat ↔ lion as the eigenbasis preconditioner alone (`rebuild_after =
+/// 0`): both stop at the gradient tolerance, the objectives agree to 1e-6
+/// relative, the coupled bases to the accuracy the tolerance allows, and
+/// the rebuilt one needs fewer Hessian products (issue #16 item 6).
+#[test]
+fn rebuilt_preconditioner_reaches_the_same_minimum() {
+    use cqhb_joint::optimize::StopReason;
+    let data = cqhb_testdata::data_or_skip!();
+    for (name, (shapes, couplings)) in [
+        (
+            "cat ↔ lion",
+            problems::real_problem(
+                &data,
+                "cat-lion/cat-reference.obj",
+                "cat-lion/lion-reference.obj",
+                "cat-lion/markers-55.txt",
+            ),
+        ),
+        (
+            "horse ↔ camel",
+            problems::real_problem(
+                &data,
+                "horse-camel/horse-reference.obj",
+                "horse-camel/camel-reference.obj",
+                "horse-camel/markers-124.txt",
+            ),
+        ),
+    ] {
+        let solve = |rebuild_after: usize| {
+            let mut params = CoupleParams::new(K);
+            params.optimizer.trust_region.rebuild_after = rebuild_after;
+            couple(&shapes, &couplings, &params).unwrap()
+        };
+        let (a0, i0) = solve(0);
+        let (a1, i1) = solve(CoupleParams::new(K).optimizer.trust_region.rebuild_after);
+        eprintln!(
+            "{name}: products {} -> {}, rebuilds {}, f {} -> {}",
+            i0.optimizer.hessian_products,
+            i1.optimizer.hessian_products,
+            i1.optimizer.preconditioner_rebuilds,
+            i0.optimizer.final_objective,
+            i1.optimizer.final_objective
+        );
+        for info in [&i0, &i1] {
+            assert_eq!(info.optimizer.stop_reason, StopReason::GradientTolerance);
+        }
+        assert_eq!(i0.optimizer.preconditioner_rebuilds, 0);
+        assert!(i1.optimizer.preconditioner_rebuilds > 0);
+        assert_eq!(i1.optimizer.failed_rebuilds, 0);
+        assert!(i1.optimizer.hessian_products < i0.optimizer.hessian_products);
+        let (f0, f1) = (i0.optimizer.final_objective, i1.optimizer.final_objective);
+        assert!((f0 - f1).abs() <= 1e-6 * f0, "{f0} vs {f1}");
+        for (x, y) in a0.iter().zip(&a1) {
+            let d = (0..x.ncols())
+                .flat_map(|j| (0..x.nrows()).map(move |i| (i, j)))
+                .fold(0.0_f64, |m, (i, j)| m.max((x[(i, j)] - y[(i, j)]).abs()));
+            assert!(d <= 1e-2, "{name}: bases differ by {d}");
+        }
+    }
+}

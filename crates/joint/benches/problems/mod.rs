@@ -101,7 +101,7 @@ pub fn four_shape_problem(seed: u64) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
 }
 
 /// The trust region's inner stopping rule, initial radius and inner cap
-/// from `CQHB_KAPPA`, `CQHB_THETA`, `CQHB_RADIUS` and `CQHB_MAX_INNER`
+/// from `CQHB_KAPPA`, `CQHB_THETA`, `CQHB_RADIUS`, `CQHB_MAX_INNER` and `CQHB_REBUILD_AFTER`
 /// (the examples' tuning knobs; unset variables leave the defaults).
 pub fn trust_region_from_env(params: &mut CoupleParams) {
     let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<f64>().ok());
@@ -117,6 +117,9 @@ pub fn trust_region_from_env(params: &mut CoupleParams) {
     }
     if let Some(v) = env("CQHB_MAX_INNER") {
         tr.max_inner = v as usize;
+    }
+    if let Some(v) = env("CQHB_REBUILD_AFTER") {
+        tr.rebuild_after = v as usize;
     }
 }
 

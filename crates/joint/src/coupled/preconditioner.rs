@@ -15,6 +15,7 @@
 
 use faer::Mat;
 
+use super::penalty::Penalty;
 use super::problem::Edge;
 use crate::kernels::scratch::Reuse;
 
@@ -24,8 +25,15 @@ use crate::kernels::scratch::Reuse;
 pub(super) struct Preconditioner {
     offsets: Vec<usize>,
     kind: PreconditionerKind,
+    /// Per shape $s$, the orthogonal $W_s$ ($k'_s\times k'_s$) and
+    /// $W_s^\top$ of a model built at a point ([`build_at_point`]): the
+    /// preconditioner is then $W K_j^{-1} W^\top$ per column, $W$ the
+    /// block diagonal of the $W_s$. `None` for the eigenbasis ($W = I$).
+    rotation: Option<Vec<[Mat<f64>; 2]>>,
     /// The work buffers of [`PreconditionerKind::LowRank`].
     scratch: Reuse<LowRankScratch>,
+    /// One factor of one vector in the rotated basis ($k'_s\times k$).
+    rotated: Reuse<Vec<f64>>,
 }
 
 /// Work buffers of the Woodbury form for $r$ vectors: $X = E^{-1}v$ and
@@ -107,8 +115,50 @@ impl Preconditioner {
         }
     }
 
-    /// Applies $K_j^{-1}$ to column $j$ of every factor of every flat vector.
+    /// Applies $W K_j^{-1} W^\top$ to column $j$ of every factor of every
+    /// flat vector ($W = I$ at the eigenbasis).
     pub(super) fn apply(&self, k: usize, vectors: &mut [&mut [f64]]) {
+        let Some(rotation) = &self.rotation else {
+            self.apply_model(k, vectors);
+            return;
+        };
+        self.rotate(k, rotation, 1, vectors);
+        self.apply_model(k, vectors);
+        self.rotate(k, rotation, 0, vectors);
+    }
+
+    /// Multiplies factor $s$ of every vector by `rotation[s][which]`
+    /// ($W_s$ for 0, $W_s^\top$ for 1), through one $k'_s\times k$ buffer.
+    fn rotate(
+        &self,
+        k: usize,
+        rotation: &[[Mat<f64>; 2]],
+        which: usize,
+        vectors: &mut [&mut [f64]],
+    ) {
+        use faer::{Accum, MatMut, MatRef, Par};
+        self.rotated.with(Vec::new, |buf| {
+            for v in vectors.iter_mut() {
+                for (s, w) in rotation.iter().enumerate() {
+                    let (o0, o1) = (self.offsets[s] * k, self.offsets[s + 1] * k);
+                    let rows = self.offsets[s + 1] - self.offsets[s];
+                    buf.clear();
+                    buf.extend_from_slice(&v[o0..o1]);
+                    faer::linalg::matmul::matmul(
+                        MatMut::from_column_major_slice_mut(&mut v[o0..o1], rows, k),
+                        Accum::Replace,
+                        w[which].as_ref(),
+                        MatRef::from_column_major_slice(buf, rows, k),
+                        1.0,
+                        Par::Seq,
+                    );
+                }
+            }
+        });
+    }
+
+    /// Applies $K_j^{-1}$ to column $j$ of every factor of every flat vector.
+    fn apply_model(&self, k: usize, vectors: &mut [&mut [f64]]) {
         use faer::linalg::matmul::matmul;
         use faer::{Accum, MatMut, MatRef, Par};
         let n = self.offsets[self.offsets.len() - 1];
@@ -228,15 +278,50 @@ pub(super) fn build_preconditioner(
     mu: f64,
     low_rank: bool,
 ) -> Option<Preconditioner> {
-    let mut offsets = Vec::with_capacity(evals.len() + 1);
-    let mut n = 0;
-    for e in evals {
-        offsets.push(n);
-        n += e.len();
+    let offsets = offsets_of(evals.iter().map(Vec::len));
+    let mut diag = Mat::<f64>::zeros(offsets[offsets.len() - 1], k);
+    for j in 0..k {
+        for (s, ev) in evals.iter().enumerate() {
+            for (i, li) in ev.iter().enumerate() {
+                let d = li - ev[j];
+                diag[(offsets[s] + i, j)] = 2.0 * d * d;
+            }
+        }
     }
-    offsets.push(n);
-    if low_rank && let Some(p) = build_low_rank(evals, edges, &offsets, k, mu) {
-        return Some(p);
+    build_from_model(&diag, edges, &offsets, k, mu, low_rank, None)
+}
+
+/// The start of each shape's rows in a stacked column, and the total.
+fn offsets_of(rows: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut offsets = vec![0];
+    for r in rows {
+        offsets.push(offsets[offsets.len() - 1] + r);
+    }
+    offsets
+}
+
+/// The inverses of $K_j = 2\mu\sum_e v_{e,j}^2 J_e^\top J_e + \operatorname{diag}(c_{\cdot j}) + \delta I$
+/// for the curvatures `diag` ($c$, $n\times k$) and the coupling rows of
+/// `edges` (already in the basis of `rotation`), in Woodbury form when
+/// `low_rank` and it applies, else explicit.
+fn build_from_model(
+    diag: &Mat<f64>,
+    edges: &[Edge],
+    offsets: &[usize],
+    k: usize,
+    mu: f64,
+    low_rank: bool,
+    rotation: Option<Vec<[Mat<f64>; 2]>>,
+) -> Option<Preconditioner> {
+    let n = offsets[offsets.len() - 1];
+    if low_rank && let Some(kind) = build_low_rank(diag, edges, offsets, k, mu) {
+        return Some(Preconditioner {
+            offsets: offsets.to_vec(),
+            kind,
+            rotation,
+            scratch: Reuse::new(),
+            rotated: Reuse::new(),
+        });
     }
     // Gram blocks per edge: RᵀR of both sides and the cross term.
     let grams: Vec<[Mat<f64>; 3]> = edges
@@ -275,11 +360,8 @@ pub(super) fn build_preconditioner(
                 }
             }
         }
-        for (s, ev) in evals.iter().enumerate() {
-            for (i, li) in ev.iter().enumerate() {
-                let d = li - ev[j];
-                kj[(offsets[s] + i, offsets[s] + i)] += 2.0 * d * d;
-            }
+        for i in 0..n {
+            kj[(i, i)] += diag[(i, j)];
         }
         let trace: f64 = (0..n).map(|i| kj[(i, i)]).sum();
         let delta = 1e-3 * trace / n as f64 + f64::MIN_POSITIVE;
@@ -290,10 +372,131 @@ pub(super) fn build_preconditioner(
         factors.push(faer::linalg::solvers::DenseSolveCore::inverse(&llt));
     }
     Some(Preconditioner {
-        offsets,
+        offsets: offsets.to_vec(),
         kind: PreconditionerKind::Dense(factors),
+        rotation,
         scratch: Reuse::new(),
+        rotated: Reuse::new(),
     })
+}
+
+/// The preconditioner rebuilt as a model of the Riemannian Hessian at the
+/// point $x = (A_s)$ with Euclidean gradient `egrad`: per shape the basis
+/// $W_s = [A_s, A_s^\perp]$, in which $c_{ij}$ is the exact diagonal of the
+/// penalty's Riemannian Hessian (with the $-\xi\operatorname{sym}(A_s^\top\nabla_s f)$
+/// term) along the tangent directions $A_s(e_ie_j^\top - e_je_i^\top)/\sqrt2$
+/// ($i < k$) and $A_s^\perp e_{i-k}e_j^\top$ ($i \ge k$), negative values
+/// set to zero, and the coupling is exact with the rows $R_sW_s$; the same
+/// $\delta$ and forms as [`build_preconditioner`]. At the eigenbasis the
+/// rows $i \ge k$ have no curvature (the penalty is quartic there), so the
+/// model of [`build_preconditioner`] is the better start; near a solution
+/// this one is: its curvatures follow the residuals and multipliers of the
+/// point, which shrink the spread of the preconditioned Hessian.
+/// `None` when a factorization fails.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn build_at_point(
+    evals: &[Vec<f64>],
+    penalty: Penalty,
+    edges: &[Edge],
+    x: &[Mat<f64>],
+    egrad: &[Mat<f64>],
+    k: usize,
+    mu: f64,
+    low_rank: bool,
+) -> Option<Preconditioner> {
+    let offsets = offsets_of(evals.iter().map(Vec::len));
+    let mut diag = Mat::<f64>::zeros(offsets[offsets.len() - 1], k);
+    let mut rotation = Vec::with_capacity(x.len());
+    for (s, ((ev, a), g)) in evals.iter().zip(x).zip(egrad).enumerate() {
+        let (w, c) = point_curvature(penalty, ev, a, g);
+        for j in 0..k {
+            for (d, c) in diag.col_as_slice_mut(j)[offsets[s]..offsets[s + 1]]
+                .iter_mut()
+                .zip(c.col_as_slice(j))
+            {
+                *d = c.max(0.0);
+            }
+        }
+        let wt = w.transpose().to_owned();
+        rotation.push([w, wt]);
+    }
+    let rotated: Vec<Edge> = edges
+        .iter()
+        .map(|e| Edge {
+            source: e.source,
+            target: e.target,
+            rows_source: &e.rows_source * &rotation[e.source][0],
+            rows_target: &e.rows_target * &rotation[e.target][0],
+            v2: e.v2.clone(),
+        })
+        .collect();
+    build_from_model(&diag, &rotated, &offsets, k, mu, low_rank, Some(rotation))
+}
+
+/// One shape's basis $W = [A, A^\perp]$ ($k'\times k'$, orthogonal) and the
+/// $k'\times k$ curvatures of [`build_at_point`] (row $i$ of column $j$;
+/// zero for $i = j$, the normal direction), from the point `a`, its
+/// eigenvalues and the Euclidean gradient `g` of the whole objective. With
+/// $M = A^\top\Lambda A$, $R = M - T$ the penalty's residual and
+/// $S = \operatorname{sym}(A^\top g)$, the quadratic form
+/// $\langle\xi, \nabla^2 p[\xi] - \xi S\rangle$ is, along
+/// $(a_ie_j^\top - a_je_i^\top)/\sqrt2$,
+/// $2(m_{ii}r_{jj} + m_{jj}r_{ii} - 2m_{ij}r_{ij}) + 2q_{ij} - \tfrac12(s_{ii} + s_{jj})$,
+/// $q_{ij} = \lVert m_i\rVert^2 + \lVert m_j\rVert^2 + 2m_{ij}^2 - 2m_{ii}m_{jj}$
+/// (eq. 11; eq. 9 subtracts $4m_{ij}^2$), and along $w e_j^\top$, $w$ a
+/// column of $A^\perp$ and $u = A^\top\Lambda w$,
+/// $4(w^\top\Lambda w)\,r_{jj} + 4(\lVert u\rVert^2 \pm u_j^2) - s_{jj}$
+/// ($+$ for eq. 11, $-$ for eq. 9).
+fn point_curvature(
+    penalty: Penalty,
+    ev: &[f64],
+    a: &Mat<f64>,
+    g: &Mat<f64>,
+) -> (Mat<f64>, Mat<f64>) {
+    let (kp, k) = (a.nrows(), a.ncols());
+    let q = a.qr().compute_Q();
+    let w = Mat::from_fn(kp, kp, |r, c| if c < k { a[(r, c)] } else { q[(r, c)] });
+    let la = crate::kernels::linalg::diag_mul(ev, a.as_ref());
+    let m = crate::kernels::linalg::tmul(a.as_ref(), la.as_ref());
+    let m = Mat::from_fn(k, k, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let res = Mat::from_fn(k, k, |i, j| match (penalty, i == j) {
+        (_, false) => m[(i, j)],
+        (Penalty::Off, true) => 0.0,
+        (Penalty::Ordered, true) => m[(i, i)] - ev[i],
+    });
+    let sg = crate::kernels::linalg::tmul(a.as_ref(), g.as_ref());
+    let col2: Vec<f64> = (0..k)
+        .map(|i| (0..k).map(|r| m[(r, i)] * m[(r, i)]).sum())
+        .collect();
+    let perp = w.as_ref().subcols(k, kp - k);
+    let u = crate::kernels::linalg::tmul(la.as_ref(), perp);
+    let wlw: Vec<f64> = (0..kp - k)
+        .map(|c| (0..kp).map(|r| ev[r] * perp[(r, c)] * perp[(r, c)]).sum())
+        .collect();
+    let uu: Vec<f64> = (0..kp - k)
+        .map(|c| (0..k).map(|r| u[(r, c)] * u[(r, c)]).sum())
+        .collect();
+    let mut out = Mat::<f64>::zeros(kp, k);
+    for j in 0..k {
+        for i in (0..k).filter(|&i| i != j) {
+            let (mij, rij) = (m[(i, j)], res[(i, j)]);
+            let r = 2.0 * (m[(i, i)] * res[(j, j)] + m[(j, j)] * res[(i, i)] - 2.0 * mij * rij);
+            let mut q = col2[i] + col2[j] + 2.0 * mij * mij - 2.0 * m[(i, i)] * m[(j, j)];
+            if penalty == Penalty::Off {
+                q -= 4.0 * mij * mij;
+            }
+            out[(i, j)] = r + 2.0 * q - 0.5 * (sg[(i, i)] + sg[(j, j)]);
+        }
+        for c in 0..kp - k {
+            let uj = u[(j, c)] * u[(j, c)];
+            let pen = match penalty {
+                Penalty::Ordered => uu[c] + uj,
+                Penalty::Off => uu[c] - uj,
+            };
+            out[(k + c, j)] = 4.0 * wlw[c] * res[(j, j)] + 4.0 * pen - sg[(j, j)];
+        }
+    }
+    (w, out)
 }
 
 /// The Woodbury form of [`build_preconditioner`] (same $K_j$), for
@@ -315,12 +518,12 @@ pub(super) fn build_preconditioner(
 /// $k$ at once, one per SIMD lane). Beyond the cores themselves this needs
 /// no buffer of more than one chunk.
 fn build_low_rank(
-    evals: &[Vec<f64>],
+    curvature: &Mat<f64>,
     edges: &[Edge],
     offsets: &[usize],
     k: usize,
     mu: f64,
-) -> Option<Preconditioner> {
+) -> Option<PreconditionerKind> {
     let n = offsets[offsets.len() - 1];
     let l: usize = edges.iter().map(|e| e.rows_source.nrows()).sum();
     if l == 0 || l >= n {
@@ -364,12 +567,9 @@ fn build_low_rank(
         }
         let mut trace: f64 = w.iter().zip(&energies).map(|(w, e)| w * e).sum();
         let diag = inv_diag.col_as_slice_mut(j);
-        for (s, ev) in evals.iter().enumerate() {
-            for (d, li) in diag[offsets[s]..offsets[s + 1]].iter_mut().zip(ev) {
-                let x = li - ev[j];
-                *d = 2.0 * x * x;
-                trace += *d;
-            }
+        for (d, c) in diag.iter_mut().zip(curvature.col_as_slice(j)) {
+            *d = *c;
+            trace += *c;
         }
         let delta = 1e-3 * trace / n as f64 + f64::MIN_POSITIVE;
         for d in diag.iter_mut() {
@@ -419,17 +619,13 @@ fn build_low_rank(
     if !crate::kernels::spd::woodbury_cores(&mut cores, &row_scales, l, k) {
         return None;
     }
-    Some(Preconditioner {
-        offsets: offsets.to_vec(),
-        kind: PreconditionerKind::LowRank {
-            rows_t: jt,
-            rows,
-            inv_diag,
-            // A fresh copy, not the work buffer itself: slightly faster per
-            // application (placement against the other hot data).
-            cores: crate::kernels::vector::Aligned::from_slice(&cores),
-        },
-        scratch: Reuse::new(),
+    Some(PreconditionerKind::LowRank {
+        rows_t: jt,
+        rows,
+        inv_diag,
+        // A fresh copy, not the work buffer itself: slightly faster per
+        // application (placement against the other hot data).
+        cores: crate::kernels::vector::Aligned::from_slice(&cores),
     })
 }
 
@@ -550,6 +746,132 @@ mod tests {
         low.apply(k, &mut [&mut c, &mut d]);
         for (x, y) in a.iter().chain(&b).zip(c.iter().chain(&d)) {
             assert!((x - y).abs() <= 1e-9 * (1.0 + x.abs()), "{x} vs {y}");
+        }
+    }
+
+    /// A random point of $\mathrm{St}(k', k)$ (Q of a random matrix).
+    fn stiefel(rand: &mut impl FnMut() -> f64, kp: usize, k: usize) -> Mat<f64> {
+        Mat::from_fn(kp, k, |_, _| rand() - 0.5)
+            .qr()
+            .compute_thin_Q()
+    }
+
+    /// The curvatures of [`point_curvature`] are the quadratic forms
+    /// $\langle\xi, \nabla^2 p[\xi] - \xi\operatorname{sym}(A^\top g)\rangle$
+    /// of the penalty's Hessian product along the unit tangent directions
+    /// of the basis $[A, A^\perp]$, for both penalties at a random point.
+    #[test]
+    fn point_curvature_is_the_hessian_diagonal() {
+        let mut rand = crate::test_rng::uniform(77);
+        let (kp, k) = (9, 4);
+        let mut ev: Vec<f64> = (0..kp).map(|_| rand()).collect();
+        ev.sort_by(f64::total_cmp);
+        let a = stiefel(&mut rand, kp, k);
+        let g = Mat::from_fn(kp, k, |_, _| rand() - 0.5);
+        let ag = crate::kernels::linalg::tmul(a.as_ref(), g.as_ref());
+        let sym = Mat::from_fn(k, k, |i, j| 0.5 * (ag[(i, j)] + ag[(j, i)]));
+        for penalty in [Penalty::Ordered, Penalty::Off] {
+            let (w, c) = point_curvature(penalty, &ev, &a, &g);
+            let wtw = crate::kernels::linalg::tmul(w.as_ref(), w.as_ref());
+            for j in 0..kp {
+                for i in 0..kp {
+                    let e = f64::from(u8::from(i == j));
+                    assert!((wtw[(i, j)] - e).abs() <= 1e-12, "W not orthogonal");
+                }
+            }
+            for j in 0..k {
+                for i in (0..kp).filter(|&i| i != j) {
+                    let h = std::f64::consts::FRAC_1_SQRT_2;
+                    let z = Mat::from_fn(kp, k, |r, col| {
+                        if i < k {
+                            h * (f64::from(u8::from(col == j)) * w[(r, i)]
+                                - f64::from(u8::from(col == i)) * w[(r, j)])
+                        } else {
+                            f64::from(u8::from(col == j)) * w[(r, i)]
+                        }
+                    });
+                    let mut hz = Mat::<f64>::zeros(kp, k);
+                    super::super::penalty::penalty_hessian(
+                        penalty,
+                        &ev,
+                        a.as_ref(),
+                        z.as_ref(),
+                        1.0,
+                        &mut hz,
+                    );
+                    let zs = &z * &sym;
+                    let q: f64 = (0..k)
+                        .flat_map(|col| (0..kp).map(move |r| (r, col)))
+                        .map(|(r, col)| z[(r, col)] * (hz[(r, col)] - zs[(r, col)]))
+                        .sum();
+                    assert!(
+                        (q - c[(i, j)]).abs() <= 1e-12 * (1.0 + q.abs()),
+                        "{penalty:?} ({i}, {j}): {q} vs {}",
+                        c[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+
+    /// The preconditioner rebuilt at a point is symmetric positive definite
+    /// on the ambient space, in both forms (Woodbury, $L < n$, and explicit,
+    /// forced and for $L \ge n$): its matrix, column by column from unit
+    /// vectors, is symmetric and has a Cholesky factor.
+    #[test]
+    fn point_preconditioner_is_symmetric_positive_definite() {
+        let mut rand = crate::test_rng::uniform(4242);
+        let (kp, k, mu) = (8, 3, 0.9);
+        let evals: Vec<Vec<f64>> = (0..2)
+            .map(|_| {
+                let mut v: Vec<f64> = (0..kp).map(|_| rand()).collect();
+                v.sort_by(f64::total_cmp);
+                v
+            })
+            .collect();
+        let x: Vec<Mat<f64>> = (0..2).map(|_| stiefel(&mut rand, kp, k)).collect();
+        let g: Vec<Mat<f64>> = (0..2)
+            .map(|_| Mat::from_fn(kp, k, |_, _| rand() - 0.5))
+            .collect();
+        for (l, low_rank, woodbury) in [(5, true, true), (5, false, false), (19, true, false)] {
+            let edges = vec![Edge {
+                source: 0,
+                target: 1,
+                rows_source: Mat::from_fn(l, kp, |_, _| rand() - 0.5),
+                rows_target: Mat::from_fn(l, kp, |_, _| rand() - 0.5),
+                v2: None,
+            }];
+            for penalty in [Penalty::Ordered, Penalty::Off] {
+                let p = build_at_point(&evals, penalty, &edges, &x, &g, k, mu, low_rank)
+                    .expect("definite");
+                assert_eq!(
+                    matches!(p.kind, PreconditionerKind::LowRank { .. }),
+                    woodbury
+                );
+                let n = 2 * kp * k;
+                let mut m = Mat::<f64>::zeros(n, n);
+                for c in 0..n {
+                    let mut e = vec![0.0; n];
+                    e[c] = 1.0;
+                    p.apply(k, &mut [&mut e]);
+                    for (r, v) in e.into_iter().enumerate() {
+                        m[(r, c)] = v;
+                    }
+                }
+                let scale = (0..n * n).fold(0.0_f64, |s, i| s.max(m[(i % n, i / n)].abs()));
+                for c in 0..n {
+                    for r in 0..c {
+                        assert!(
+                            (m[(r, c)] - m[(c, r)]).abs() <= 1e-12 * scale,
+                            "not symmetric at ({r}, {c})"
+                        );
+                    }
+                }
+                let sym = Mat::from_fn(n, n, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]));
+                let eig = sym.self_adjoint_eigen(faer::Side::Lower).expect("eigen");
+                let min = (0..n).map(|i| eig.S()[i]).fold(f64::INFINITY, f64::min);
+                assert!(min > 1e-9 * scale, "smallest eigenvalue {min} of {scale}");
+            }
         }
     }
 }

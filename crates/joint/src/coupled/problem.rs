@@ -12,7 +12,7 @@ use faer::Mat;
 use super::hessian::EdgeProducts;
 use super::input::{Coupling, ShapeSpectrum, validate};
 use super::penalty::{Penalty, PenaltyHessianWork, PenaltyWork};
-use super::preconditioner::{Preconditioner, build_preconditioner};
+use super::preconditioner::{Preconditioner, build_at_point, build_preconditioner};
 use super::scaling::{CouplingScaling, EigenvalueScaling};
 use crate::Cost;
 use crate::error::JointError;
@@ -58,6 +58,9 @@ pub struct CoupledProblem {
     pub(super) edge_products: Vec<EdgeProducts>,
     manifold: StiefelProduct,
     pub(super) preconditioner: Option<Preconditioner>,
+    /// The preconditioner rebuilt at a point ([`Cost::adapt_preconditioner`]),
+    /// used instead of [`CoupledProblem::preconditioner`] while set.
+    adapted: Adapted,
     /// Work buffers of the objective, its gradient and its Hessian product.
     pub(super) work: Reuse<CostWork>,
 }
@@ -142,6 +145,7 @@ impl CoupledProblem {
         Ok(Self {
             edge_products,
             preconditioner,
+            adapted: Adapted::default(),
             work: Reuse::new(),
             k,
             penalty,
@@ -230,7 +234,8 @@ impl Cost for CoupledProblem {
     }
 
     fn precondition_flat(&self, _x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {
-        let Some(p) = &self.preconditioner else {
+        let adapted = self.adapted.lock();
+        let Some(p) = adapted.as_ref().or(self.preconditioner.as_ref()) else {
             return false;
         };
         p.apply(self.k, vectors);
@@ -238,11 +243,60 @@ impl Cost for CoupledProblem {
     }
 
     fn precondition(&self, _x: &[Mat<f64>], xi: &mut [Mat<f64>]) -> bool {
-        let Some(p) = &self.preconditioner else {
+        let adapted = self.adapted.lock();
+        let Some(p) = adapted.as_ref().or(self.preconditioner.as_ref()) else {
             return false;
         };
         p.apply_to_mats(self.k, xi);
         true
+    }
+
+    /// Rebuilds the preconditioner at the point (`preconditioner.rs`,
+    /// `build_at_point`: the penalty's exact curvature in the basis
+    /// $[A_s, A_s^\perp]$), or restores the eigenbasis one. A failed
+    /// factorization at the point is no silent change: the eigenbasis
+    /// preconditioner stays and `false` is returned.
+    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
+        let mut adapted = self.adapted.lock();
+        let Some((x, egrad)) = point else {
+            *adapted = None;
+            return self.preconditioner.is_some();
+        };
+        if self.preconditioner.is_none() {
+            return false;
+        }
+        *adapted = build_at_point(
+            &self.evals,
+            self.penalty,
+            &self.edges,
+            x,
+            egrad,
+            self.k,
+            self.mu,
+            true,
+        );
+        adapted.is_some()
+    }
+}
+
+/// A preconditioner set through `&self` ([`Cost::adapt_preconditioner`]).
+/// Cloning gives an empty one: a cloned problem starts from its
+/// point-independent preconditioner.
+#[derive(Debug, Default)]
+struct Adapted(std::sync::Mutex<Option<Preconditioner>>);
+
+impl Adapted {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<Preconditioner>> {
+        // A panic while the lock was held left either the old or the new value: both valid.
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
+impl Clone for Adapted {
+    fn clone(&self) -> Self {
+        Self::default()
     }
 }
 

@@ -51,6 +51,12 @@ pub struct Info {
     pub hessian_products: usize,
     /// Trust-region steps that were rejected (the radius shrank instead).
     pub rejected_steps: usize,
+    /// Points at which the trust region rebuilt the cost's preconditioner
+    /// ([`Cost::adapt_preconditioner`](crate::Cost::adapt_preconditioner)).
+    pub preconditioner_rebuilds: usize,
+    /// Rebuilds the cost refused (a factorization failed at the point); the
+    /// preconditioner then in use is the point-independent one.
+    pub failed_rebuilds: usize,
     /// Largest $\lVert A_s^\top A_s - I\rVert_F$ of the returned point.
     pub feasibility_error: f64,
     /// Wall-clock time.
@@ -80,6 +86,8 @@ impl Info {
             steepest_descent_fallbacks: 0,
             hessian_products: 0,
             rejected_steps: 0,
+            preconditioner_rebuilds: 0,
+            failed_rebuilds: 0,
             feasibility_error: 0.0,
             elapsed: start.elapsed(),
             stop_reason: StopReason::MaxIterations,

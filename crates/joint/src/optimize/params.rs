@@ -58,6 +58,15 @@ pub struct TrustRegionParams {
     pub initial_radius_factor: f64,
     /// The largest radius as a multiple of the initial one. Default $10^3$.
     pub max_radius_factor: f64,
+    /// When an inner solve takes at least this many Hessian products, the
+    /// cost's preconditioner is rebuilt
+    /// ([`Cost::adapt_preconditioner`](crate::Cost::adapt_preconditioner))
+    /// at the point of the next solve and kept until the next such rebuild,
+    /// the radius rescaled to the new norm; `0` never rebuilds. Long inner
+    /// solves mark the local phase, where a model of the Hessian at the
+    /// point beats one of the start; a rebuild costs about ten inner steps,
+    /// so short solves keep the model they have. Default 20.
+    pub rebuild_after: usize,
 }
 
 impl Default for TrustRegionParams {
@@ -69,6 +78,7 @@ impl Default for TrustRegionParams {
             rho_prime: 0.1,
             initial_radius_factor: 3.0,
             max_radius_factor: 1e3,
+            rebuild_after: 20,
         }
     }
 }

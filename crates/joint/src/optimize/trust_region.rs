@@ -138,6 +138,35 @@ impl<C: Cost + ?Sized> Model<'_, C> {
         }
     }
 
+    /// Rebuilds the cost's preconditioner at `x` and returns the factor by
+    /// which the radius, a length in the preconditioner's norm, is rescaled:
+    /// the ratio of the new to the old length $\sqrt{\langle g, Pg\rangle}$
+    /// of the preconditioned gradient step (1 when the rebuild failed).
+    fn rebuild(
+        &mut self,
+        x: &[Mat<f64>],
+        egrad: &[Mat<f64>],
+        grad: &[f64],
+        info: &mut Info,
+    ) -> f64 {
+        self.r.copy_from_slice(grad);
+        self.precondition(x);
+        let old = flat::dot(grad, &self.z).sqrt();
+        if !self.cost.adapt_preconditioner(Some((x, egrad))) {
+            info.failed_rebuilds += 1;
+            return 1.0;
+        }
+        info.preconditioner_rebuilds += 1;
+        self.precondition(x);
+        let new = flat::dot(grad, &self.z).sqrt();
+        let ratio = new / old;
+        if ratio.is_finite() && ratio > 0.0 {
+            ratio
+        } else {
+            1.0
+        }
+    }
+
     /// Truncated CG on $m(\eta) = f + \langle g,\eta\rangle + \tfrac12\langle\eta, H\eta\rangle$,
     /// $\lVert\eta\rVert_{P^{-1}} \le \Delta$; the step is left in `eta`,
     /// $H\eta$ in `heta`; returns also $m(\eta) - f$ in `model`.
@@ -248,6 +277,8 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         .max(params.gradient_rel_tolerance * gnorm);
     let mut info = Info::start(f, gnorm, tolerance, start);
 
+    // Every run starts from the point-independent preconditioner.
+    cost.adapt_preconditioner(None);
     let preconditioned = params.precondition && {
         let mut probe = grad.clone();
         cost.precondition_flat(&x, &mut [&mut probe])
@@ -294,6 +325,8 @@ pub(super) fn minimize<C: Cost + ?Sized>(
     let mut egrad_new = layout.zero_mats();
     let mut xt = layout.zero_mats();
     let mut outer = 0;
+    // The preconditioner was rebuilt at the current point.
+    let mut adapted_here = false;
 
     let reason = loop {
         if gnorm <= tolerance {
@@ -312,6 +345,7 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         outer += 1;
         let (inner, model_change) = model.tcg(&x, &grad, radius, max_inner, tr);
         info.hessian_products += inner.products;
+        let long = preconditioned && tr.rebuild_after > 0 && inner.products >= tr.rebuild_after;
         let predicted = -model_change;
         let retracted = flat::retract(
             &layout,
@@ -351,6 +385,11 @@ pub(super) fn minimize<C: Cost + ?Sized>(
                 flat::project(&layout, &x, &mut grad, &mut scratch);
                 gnorm = flat::dot(&grad, &grad).sqrt();
                 model.set_point(&x, &egrad);
+                adapted_here = false;
+                if preconditioned && long {
+                    radius *= model.rebuild(&x, &egrad, &grad, &mut info);
+                    adapted_here = true;
+                }
                 info.iterations += 1;
                 info.objective_trace.push(f);
                 info.gradient_norm_trace.push(gnorm);
@@ -361,10 +400,15 @@ pub(super) fn minimize<C: Cost + ?Sized>(
                 if predicted <= FLOOR_ULPS * f64::EPSILON * f.abs() {
                     break StopReason::Stalled;
                 }
+                if long && !adapted_here {
+                    radius *= model.rebuild(&x, &egrad, &grad, &mut info);
+                    adapted_here = true;
+                }
             }
         }
     };
 
+    cost.adapt_preconditioner(None);
     info.final_objective = f;
     info.final_gradient_norm = gnorm;
     info.feasibility_error = manifold.feasibility_error(&x);
