@@ -48,8 +48,11 @@ impl Cost for Counting<'_> {
             .set(self.precondition_vectors.get() + 1);
         self.inner.precondition(x, xi)
     }
-    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
-        self.inner.adapt_preconditioner(point)
+    fn adapt_preconditioner(&self, x: &[Mat<f64>], egrad: &[Mat<f64>]) -> bool {
+        self.inner.adapt_preconditioner(x, egrad)
+    }
+    fn reset_preconditioner(&self) {
+        self.inner.reset_preconditioner();
     }
     fn hessian_vector(&self, x: &[Mat<f64>], xi: &[Mat<f64>], out: &mut [Mat<f64>]) -> bool {
         self.inner.hessian_vector(x, xi, out)

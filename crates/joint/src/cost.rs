@@ -29,16 +29,19 @@ pub trait Cost {
     }
 
     /// Rebuilds the preconditioner as a model of the Hessian at the point
-    /// `x` with Euclidean gradient `egrad` (`Some`), or restores the
-    /// point-independent one (`None`); returns whether the cost has such a
-    /// rebuilt form (the default: `false`, nothing changes). The trust
-    /// region calls it with `Some` at the points where its inner solves run
-    /// long, and with `None` before and after a run, so a run's result does
-    /// not depend on earlier runs.
-    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
-        let _ = point;
+    /// `x` with Euclidean gradient `egrad`; returns whether the cost has such
+    /// a rebuilt form and it was built (the default: `false`, nothing
+    /// changes). The trust region calls it at the points where its inner
+    /// solves run long, and [`Cost::reset_preconditioner`] before and after
+    /// a run, so a run's result does not depend on earlier runs.
+    fn adapt_preconditioner(&self, x: &[Mat<f64>], egrad: &[Mat<f64>]) -> bool {
+        let _ = (x, egrad);
         false
     }
+
+    /// Restores the point-independent preconditioner after
+    /// [`Cost::adapt_preconditioner`] (the default does nothing).
+    fn reset_preconditioner(&self) {}
 
     /// [`Cost::precondition`] applied to several vectors at once, each
     /// stored *flat*: the factors one after another, each column-major (a
@@ -137,8 +140,12 @@ impl<C: Cost + ?Sized> Cost for &C {
         (**self).precondition(x, xi)
     }
 
-    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
-        (**self).adapt_preconditioner(point)
+    fn adapt_preconditioner(&self, x: &[Mat<f64>], egrad: &[Mat<f64>]) -> bool {
+        (**self).adapt_preconditioner(x, egrad)
+    }
+
+    fn reset_preconditioner(&self) {
+        (**self).reset_preconditioner();
     }
 
     fn precondition_flat(&self, x: &[Mat<f64>], vectors: &mut [&mut [f64]]) -> bool {

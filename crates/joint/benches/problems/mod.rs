@@ -121,6 +121,9 @@ pub fn trust_region_from_env(params: &mut CoupleParams) {
     if let Some(v) = env("CQHB_REBUILD_AFTER") {
         tr.rebuild_after = v as usize;
     }
+    if let Some(v) = env("CQHB_REBUILD_GRADIENT") {
+        tr.rebuild_gradient = v;
+    }
 }
 
 /// The random problems of seeds 1 and 2, then (when `near` is set) the

@@ -253,15 +253,11 @@ impl Cost for CoupledProblem {
 
     /// Rebuilds the preconditioner at the point (`preconditioner.rs`,
     /// `build_at_point`: the penalty's exact curvature in the basis
-    /// $[A_s, A_s^\perp]$), or restores the eigenbasis one. A failed
-    /// factorization at the point is no silent change: the eigenbasis
-    /// preconditioner stays and `false` is returned.
-    fn adapt_preconditioner(&self, point: Option<(&[Mat<f64>], &[Mat<f64>])>) -> bool {
+    /// $[A_s, A_s^\perp]$). When a factorization fails at the point, the
+    /// eigenbasis preconditioner is used and `false` returned (the trust
+    /// region counts it in [`Info::failed_rebuilds`](crate::optimize::Info::failed_rebuilds)).
+    fn adapt_preconditioner(&self, x: &[Mat<f64>], egrad: &[Mat<f64>]) -> bool {
         let mut adapted = self.adapted.lock();
-        let Some((x, egrad)) = point else {
-            *adapted = None;
-            return self.preconditioner.is_some();
-        };
         if self.preconditioner.is_none() {
             return false;
         }
@@ -277,6 +273,10 @@ impl Cost for CoupledProblem {
         );
         adapted.is_some()
     }
+
+    fn reset_preconditioner(&self) {
+        *self.adapted.lock() = None;
+    }
 }
 
 /// A preconditioner set through `&self` ([`Cost::adapt_preconditioner`]).
@@ -287,7 +287,7 @@ struct Adapted(std::sync::Mutex<Option<Preconditioner>>);
 
 impl Adapted {
     fn lock(&self) -> std::sync::MutexGuard<'_, Option<Preconditioner>> {
-        // A panic while the lock was held left either the old or the new value: both valid.
+        // A panic while the lock was held left the old or the new value: both valid.
         self.0
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)

@@ -67,6 +67,12 @@ pub struct TrustRegionParams {
     /// point beats one of the start; a rebuild costs about ten inner steps,
     /// so short solves keep the model they have. Default 20.
     pub rebuild_after: usize,
+    /// Rebuilds happen only once the gradient norm is at most this
+    /// fraction of its starting value. Default $10^{-2}$: the global phase
+    /// runs as without rebuilds, so the same basin (and minimum) is reached;
+    /// rebuilding from the start ended in other local minima on some
+    /// cross-class pairs.
+    pub rebuild_gradient: f64,
 }
 
 impl Default for TrustRegionParams {
@@ -79,6 +85,7 @@ impl Default for TrustRegionParams {
             initial_radius_factor: 3.0,
             max_radius_factor: 1e3,
             rebuild_after: 20,
+            rebuild_gradient: 1e-2,
         }
     }
 }
@@ -234,6 +241,9 @@ impl Params {
         }
         if !(tr.initial_radius_factor > 0.0 && tr.initial_radius_factor.is_finite()) {
             return Err("trust_region.initial_radius_factor must be positive and finite");
+        }
+        if !(tr.rebuild_gradient >= 0.0 && tr.rebuild_gradient.is_finite()) {
+            return Err("trust_region.rebuild_gradient must be finite and >= 0");
         }
         if tr.max_radius_factor.is_nan() || tr.max_radius_factor < 1.0 {
             return Err("trust_region.max_radius_factor must be >= 1");

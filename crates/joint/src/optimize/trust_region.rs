@@ -152,7 +152,7 @@ impl<C: Cost + ?Sized> Model<'_, C> {
         self.r.copy_from_slice(grad);
         self.precondition(x);
         let old = flat::dot(grad, &self.z).sqrt();
-        if !self.cost.adapt_preconditioner(Some((x, egrad))) {
+        if !self.cost.adapt_preconditioner(x, egrad) {
             info.failed_rebuilds += 1;
             return 1.0;
         }
@@ -278,7 +278,7 @@ pub(super) fn minimize<C: Cost + ?Sized>(
     let mut info = Info::start(f, gnorm, tolerance, start);
 
     // Every run starts from the point-independent preconditioner.
-    cost.adapt_preconditioner(None);
+    cost.reset_preconditioner();
     let preconditioned = params.precondition && {
         let mut probe = grad.clone();
         cost.precondition_flat(&x, &mut [&mut probe])
@@ -345,7 +345,12 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         outer += 1;
         let (inner, model_change) = model.tcg(&x, &grad, radius, max_inner, tr);
         info.hessian_products += inner.products;
-        let long = preconditioned && tr.rebuild_after > 0 && inner.products >= tr.rebuild_after;
+        // Only in the local phase, so the global phase (which decides the
+        // basin, and so the minimum) takes exactly the steps it took without.
+        let long = preconditioned
+            && tr.rebuild_after > 0
+            && inner.products >= tr.rebuild_after
+            && gnorm <= tr.rebuild_gradient * info.gradient_norm_trace[0];
         let predicted = -model_change;
         let retracted = flat::retract(
             &layout,
@@ -408,7 +413,7 @@ pub(super) fn minimize<C: Cost + ?Sized>(
         }
     };
 
-    cost.adapt_preconditioner(None);
+    cost.reset_preconditioner();
     info.final_objective = f;
     info.final_gradient_norm = gnorm;
     info.feasibility_error = manifold.feasibility_error(&x);
