@@ -12,6 +12,11 @@
 //! builds about three times faster than the explicit inverses and applies
 //! faster, with the products by $J$ and $J^\top$ shared by all columns. The
 //! explicit inverses remain for $L \ge n$.
+//!
+//! The curvature model is that of the eigenbasis ([`build_preconditioner`],
+//! built once) or, rebuilt by the trust region in its local phase, that of
+//! the current point in the basis $[A_s, A_s^\perp]$ ([`build_at_point`]),
+//! applied as $W K_j^{-1} W^\top$: same forms, rotated rows.
 
 use faer::Mat;
 

@@ -17,6 +17,16 @@
 //! and of $P r$) and the fused SIMD vector updates. The term
 //! $\xi\operatorname{sym}(X^\top\nabla f)$ uses the $p\times p$
 //! $\operatorname{sym}(X_s^\top\nabla_s f)$ formed once per accepted point.
+//!
+//! In the local phase (gradient below
+//! [`TrustRegionParams::rebuild_gradient`](super::TrustRegionParams::rebuild_gradient)
+//! of its start) an inner solve of at least
+//! [`TrustRegionParams::rebuild_after`](super::TrustRegionParams::rebuild_after)
+//! products has the cost rebuild its preconditioner at the point of the
+//! next solve ([`Cost::adapt_preconditioner`]): a model of the start
+//! mispredicts the curvature near the solution, which is where the inner
+//! solves grow long. The radius, a length in the preconditioner's norm, is
+//! rescaled with it.
 
 use std::time::Instant;
 
