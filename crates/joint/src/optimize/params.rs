@@ -58,6 +58,21 @@ pub struct TrustRegionParams {
     pub initial_radius_factor: f64,
     /// The largest radius as a multiple of the initial one. Default $10^3$.
     pub max_radius_factor: f64,
+    /// When an inner solve takes at least this many Hessian products, the
+    /// cost's preconditioner is rebuilt
+    /// ([`Cost::adapt_preconditioner`](crate::Cost::adapt_preconditioner))
+    /// at the point of the next solve and kept until the next such rebuild,
+    /// the radius rescaled to the new norm; `0` never rebuilds. Long inner
+    /// solves mark the local phase, where a model of the Hessian at the
+    /// point beats one of the start; a rebuild costs about ten inner steps,
+    /// so short solves keep the model they have. Default 20.
+    pub rebuild_after: usize,
+    /// Rebuilds happen only once the gradient norm is at most this
+    /// fraction of its starting value. Default $10^{-2}$: the global phase
+    /// runs as without rebuilds, so the same basin (and minimum) is reached;
+    /// rebuilding from the start ended in other local minima on some
+    /// cross-class pairs.
+    pub rebuild_gradient: f64,
 }
 
 impl Default for TrustRegionParams {
@@ -69,6 +84,8 @@ impl Default for TrustRegionParams {
             rho_prime: 0.1,
             initial_radius_factor: 3.0,
             max_radius_factor: 1e3,
+            rebuild_after: 20,
+            rebuild_gradient: 1e-2,
         }
     }
 }
@@ -224,6 +241,9 @@ impl Params {
         }
         if !(tr.initial_radius_factor > 0.0 && tr.initial_radius_factor.is_finite()) {
             return Err("trust_region.initial_radius_factor must be positive and finite");
+        }
+        if !(tr.rebuild_gradient >= 0.0 && tr.rebuild_gradient.is_finite()) {
+            return Err("trust_region.rebuild_gradient must be finite and >= 0");
         }
         if tr.max_radius_factor.is_nan() || tr.max_radius_factor < 1.0 {
             return Err("trust_region.max_radius_factor must be >= 1");
