@@ -123,7 +123,9 @@ pub fn landmark_pair_dissimilarities(
 /// automatic matcher ([`MatchMethod::Auto`](crate::matching::MatchMethod)):
 /// no points are given. For the pair $(i, j)$, $j$ is matched onto $i$ and
 /// `points` farthest-point vertices of shape $j$ with their images couple
-/// the first `coupling_k_prime` eigenpairs of each basis. `bases` must hold
+/// the first `coupling_k_prime` eigenpairs of each basis; with
+/// [`AutoSimilarity::both_directions`] $i$ is matched onto $j$ too, the
+/// pair coupled again from those, and the lower ratio kept. `bases` must hold
 /// the matcher's eigenpairs ([`AutoSimilarity::eigenpairs`]) and `meshes`
 /// be theirs.
 ///
