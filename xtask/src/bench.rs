@@ -15,6 +15,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use cqhb_apps::matching::{MatchParams, match_meshes};
+use cqhb_apps::pipeline::compute_bases;
+use cqhb_apps::similarity::{
+    AutoSimilarity, SimilarityParams, auto_dissimilarity_matrix_with_progress,
+};
 use cqhb_apps::{BasisParams, Correspondence, SpectralBasis, couple_bases};
 use cqhb_joint::CoupleParams;
 use cqhb_lanczos::{MassMatrix, Params, Pencil, solve};
@@ -59,6 +63,11 @@ const STAGES: &[(&str, &str, bool)] = &[
     (
         "match-tosca",
         "end to end as `cqhb match` by default (anchored, k' = 100): both eigenbases, the matcher; 8_man_01 ↔ 8_gorilla_01 (5,000 V each), 10 ground-truth rows (i·⌊N/10⌋) as the points",
+        true,
+    ),
+    (
+        "similarity-tosca",
+        "end to end as `cqhb similarity` without landmarks (automatic correspondences, both ways, k = 20, k' = 40, 25 points): the 31 eigenbases, the matcher's per-shape parts, 465 pairs; all 31 tosca-iso shapes (5,000 V each); one run, meshes read before",
         true,
     ),
 ];
@@ -173,6 +182,42 @@ pub fn stage(name: &str, data: &Path) -> Result<()> {
                 Ok(match_meshes([&m1, &m2], &b1, &b2?, &pairs, &params)?)
             })?;
             (s, m1.n_vertices() + m2.n_vertices())
+        }
+        "similarity-tosca" => {
+            let dir = data.join("tosca-iso");
+            let mut names: Vec<std::path::PathBuf> = std::fs::read_dir(&dir)?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|x| x == "off"))
+                .collect();
+            names.sort();
+            let meshes = names
+                .iter()
+                .map(|p| cqhb_mesh::read_path(p, None))
+                .collect::<Result<Vec<_>, _>>()?;
+            let refs: Vec<&TriMesh> = meshes.iter().collect();
+            let auto = AutoSimilarity::default();
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let params = SimilarityParams {
+                threads,
+                ..SimilarityParams::default()
+            };
+            let s = best_of(1, || {
+                let bases = compute_bases(
+                    &refs,
+                    &BasisParams::new(auto.eigenpairs()),
+                    threads,
+                    &|_, _| {},
+                )?;
+                let basis_refs: Vec<&SpectralBasis> = bases.iter().collect();
+                Ok(auto_dissimilarity_matrix_with_progress(
+                    &refs,
+                    &basis_refs,
+                    &auto,
+                    &params,
+                    &|_, _| {},
+                )?)
+            })?;
+            (s, meshes.iter().map(TriMesh::n_vertices).sum())
         }
         other => bail!("unknown bench stage {other:?}"),
     };
