@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use cqhb_joint::optimize::{OptimizeError, minimize};
 use cqhb_joint::{CoupleParams, CoupledProblem, Coupling, ShapeSpectrum};
-use problems::{K, KP, eigs};
+use problems::{K, KP, eigs, pair_problem};
 
 /// 25 evenly spaced rows of two 1-based `.vts` lists.
 fn tosca(data: &std::path::Path, a: &str, b: &str) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
@@ -35,14 +35,7 @@ fn tosca(data: &std::path::Path, a: &str, b: &str) -> (Vec<ShapeSpectrum>, Vec<C
     );
     let pa: Vec<usize> = rows.iter().map(|&r| va[r]).collect();
     let pb: Vec<usize> = rows.iter().map(|&r| vb[r]).collect();
-    let shapes = vec![
-        ShapeSpectrum::new(ea.values.clone()),
-        ShapeSpectrum::new(eb.values.clone()),
-    ];
-    let c =
-        Coupling::from_correspondences(0, 1, ea.vectors.as_ref(), &pa, eb.vectors.as_ref(), &pb)
-            .unwrap();
-    (shapes, vec![c])
+    pair_problem(&ea, &eb, &pa, &pb)
 }
 
 fn main() {

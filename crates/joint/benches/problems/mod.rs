@@ -187,13 +187,22 @@ pub fn real_problem(
     .unwrap();
     let (pa, pb): (Vec<usize>, Vec<usize>) =
         pairs.iter().map(|p| (p[0] as usize, p[1] as usize)).unzip();
+    pair_problem(&ea, &eb, &pa, &pb)
+}
+
+/// Two shapes' spectra and one coupling by the rows `pa[r]` ↔ `pb[r]`.
+pub fn pair_problem(
+    ea: &cqhb_lanczos::Eigen,
+    eb: &cqhb_lanczos::Eigen,
+    pa: &[usize],
+    pb: &[usize],
+) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
     let shapes = vec![
         ShapeSpectrum::new(ea.values.clone()),
         ShapeSpectrum::new(eb.values.clone()),
     ];
-    let c =
-        Coupling::from_correspondences(0, 1, ea.vectors.as_ref(), &pa, eb.vectors.as_ref(), &pb)
-            .unwrap();
+    let c = Coupling::from_correspondences(0, 1, ea.vectors.as_ref(), pa, eb.vectors.as_ref(), pb)
+        .unwrap();
     (shapes, vec![c])
 }
 
