@@ -70,14 +70,9 @@ pub fn dissimilarity_matrix_with_progress(
     params: &SimilarityParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
-    let pairs = all_pairs(bases.len());
-    let on_pair = |_: &PairResult, done: usize, total: usize| progress(done, total);
-    let job = PairJob {
-        pairs: &pairs,
-        on_pair: &on_pair,
-    };
-    let results = landmark_pair_dissimilarities(bases, landmarks, rows, params, &job)?;
-    Ok(assemble(bases.len(), &results))
+    whole_collection(bases.len(), progress, &|job| {
+        landmark_pair_dissimilarities(bases, landmarks, rows, params, job)
+    })
 }
 
 /// The dissimilarities of the pairs `job.pairs` of the collection of
@@ -138,14 +133,9 @@ pub fn auto_dissimilarity_matrix_with_progress(
     params: &SimilarityParams,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
-    let pairs = all_pairs(bases.len());
-    let on_pair = |_: &PairResult, done: usize, total: usize| progress(done, total);
-    let job = PairJob {
-        pairs: &pairs,
-        on_pair: &on_pair,
-    };
-    let results = auto_pair_dissimilarities(meshes, bases, auto, params, &job)?;
-    Ok(assemble(bases.len(), &results))
+    whole_collection(bases.len(), progress, &|job| {
+        auto_pair_dissimilarities(meshes, bases, auto, params, job)
+    })
 }
 
 /// The dissimilarities of the pairs `job.pairs` of the collection of
@@ -183,7 +173,7 @@ pub fn auto_pair_dissimilarities(
         ..auto.matching.clone()
     };
     // what the matcher computes of a shape whatever the other, once per shape
-    let shapes = parallel_map(meshes.len(), params.threads, &|s| {
+    let shapes = parallel_try_map(meshes.len(), params.threads, &|s| {
         AutoShape::new(
             meshes[s],
             bases[s],
@@ -191,9 +181,7 @@ pub fn auto_pair_dissimilarities(
             &params_match.auto,
             &params_match.anchored,
         )
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>, _>>()?;
+    })?;
     // `points` farthest-point vertices of shape `to` and their images on
     // shape `onto`, as [vertex of onto, vertex of to]
     let sampled = |onto: usize, to: usize| -> Result<Vec<[u32; 2]>, AppsError> {
@@ -375,6 +363,22 @@ impl Shard {
     }
 }
 
+/// The matrix of all pairs of `n` shapes by `pairs_of` (a job of every
+/// pair, `progress(done, total)` after each).
+fn whole_collection(
+    n: usize,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    pairs_of: &dyn Fn(&PairJob<'_>) -> Result<Vec<PairResult>, AppsError>,
+) -> Result<(Mat<f64>, SimilarityInfo), AppsError> {
+    let pairs = all_pairs(n);
+    let on_pair = |_: &PairResult, done: usize, total: usize| progress(done, total);
+    let job = PairJob {
+        pairs: &pairs,
+        on_pair: &on_pair,
+    };
+    Ok(assemble(n, &pairs_of(&job)?))
+}
+
 /// The symmetric $N\times N$ matrix of `results` (zero where no pair is
 /// given, the diagonal included) and what they report.
 pub fn assemble(n: usize, results: &[PairResult]) -> (Mat<f64>, SimilarityInfo) {
@@ -411,72 +415,52 @@ fn over_pairs(
             reason: format!("({i}, {j}) is not a pair i < j of {n} shapes"),
         });
     }
-    let results = Mutex::new(Vec::with_capacity(pairs.len()));
-    let next = AtomicUsize::new(0);
-    let first_error = Mutex::new(None::<AppsError>);
-    std::thread::scope(|scope| {
-        for _ in 0..params.threads.max(1).min(pairs.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let p = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(i, j)) = pairs.get(p) else { break };
-                    let coupled = corr_of(i, j).and_then(|attempts| {
-                        let mut best = (f64::INFINITY, true, 0.0);
-                        for pairs in attempts {
-                            let corr = Correspondence {
-                                source: 0,
-                                target: 1,
-                                pairs,
-                            };
-                            let c =
-                                couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true)?;
-                            let d =
-                                0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
-                            best = (
-                                best.0.min(d),
-                                best.1 && c.info.converged,
-                                best.2 + c.info.timings.optimize,
-                            );
-                        }
-                        Ok(best)
-                    });
-                    match coupled {
-                        Ok((dissimilarity, converged, optimize_seconds)) => {
-                            let r = PairResult {
-                                i,
-                                j,
-                                dissimilarity,
-                                converged,
-                                optimize_seconds,
-                            };
-                            if let Ok(mut done) = results.lock() {
-                                done.push((p, r));
-                                (job.on_pair)(&r, done.len(), pairs.len());
-                            }
-                        }
-                        Err(e) => {
-                            if let Ok(mut f) = first_error.lock() {
-                                f.get_or_insert(e);
-                            }
-                            next.store(pairs.len(), Ordering::Relaxed);
-                        }
-                    }
-                }
-            });
+    // the count of finished pairs, locked while `on_pair` hears of one so
+    // that the counts it sees rise by one at a time
+    let done = Mutex::new(0usize);
+    parallel_try_map(pairs.len(), params.threads, &|p| {
+        let (i, j) = pairs[p];
+        let mut best = (f64::INFINITY, true, 0.0);
+        for set in corr_of(i, j)? {
+            let corr = Correspondence {
+                source: 0,
+                target: 1,
+                pairs: set,
+            };
+            let c = couple_bases(&[bases[i], bases[j]], &[corr], &params.couple, true)?;
+            let d = 0.5 * (c.info.off_diagonal_ratio[0] + c.info.off_diagonal_ratio[1]);
+            best = (
+                best.0.min(d),
+                best.1 && c.info.converged,
+                best.2 + c.info.timings.optimize,
+            );
         }
-    });
-    if let Some(e) = first_error.into_inner().ok().flatten() {
-        return Err(e);
-    }
-    let mut results = results.into_inner().unwrap_or_default();
-    results.sort_by_key(|r| r.0);
-    Ok(results.into_iter().map(|(_, r)| r).collect())
+        let (dissimilarity, converged, optimize_seconds) = best;
+        let r = PairResult {
+            i,
+            j,
+            dissimilarity,
+            converged,
+            optimize_seconds,
+        };
+        if let Ok(mut done) = done.lock() {
+            *done += 1;
+            (job.on_pair)(&r, *done, pairs.len());
+        }
+        Ok(r)
+    })
 }
 
-/// `[f(0), …, f(n − 1)]` computed on `threads` threads.
-fn parallel_map<T: Send>(n: usize, threads: usize, f: &(dyn Fn(usize) -> T + Sync)) -> Vec<T> {
+/// `[f(0), …, f(n − 1)]` computed on `threads` threads, each taking the
+/// next index as it finishes one; after an error no index is started, and
+/// the error of the lowest index that failed is returned.
+fn parallel_try_map<T: Send>(
+    n: usize,
+    threads: usize,
+    f: &(dyn Fn(usize) -> Result<T, AppsError> + Sync),
+) -> Result<Vec<T>, AppsError> {
     let next = AtomicUsize::new(0);
-    let out: Mutex<Vec<(usize, T)>> = Mutex::new(Vec::with_capacity(n));
+    let out: Mutex<Vec<(usize, Result<T, AppsError>)>> = Mutex::new(Vec::with_capacity(n));
     std::thread::scope(|scope| {
         for _ in 0..threads.clamp(1, n.max(1)) {
             scope.spawn(|| {
@@ -486,6 +470,9 @@ fn parallel_map<T: Send>(n: usize, threads: usize, f: &(dyn Fn(usize) -> T + Syn
                         break;
                     }
                     let y = f(i);
+                    if y.is_err() {
+                        next.store(n, Ordering::Relaxed);
+                    }
                     if let Ok(mut o) = out.lock() {
                         o.push((i, y));
                     }
