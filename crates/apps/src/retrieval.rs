@@ -9,6 +9,14 @@ use faer::Mat;
 
 use crate::error::AppsError;
 
+/// The class label of a shape named by TOSCA's convention: the name
+/// without its trailing digits and underscores (`david10` → `david`,
+/// `8_man_01` → `8_man`).
+pub fn class_label(name: &str) -> String {
+    name.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_')
+        .to_string()
+}
+
 /// Scores of [`retrieval`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Retrieval {
@@ -177,6 +185,13 @@ pub fn group_separation<T: PartialEq>(
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+
+    #[test]
+    fn class_labels_drop_the_trailing_number() {
+        assert_eq!(class_label("david10"), "david");
+        assert_eq!(class_label("8_man_01"), "8_man");
+        assert_eq!(class_label("cat"), "cat");
+    }
 
     fn matrix(rows: &[&[f64]]) -> Mat<f64> {
         Mat::from_fn(rows.len(), rows.len(), |i, j| rows[i][j])

@@ -40,14 +40,14 @@ use crate::journal::{self, Journal};
 use crate::similarity_shard::{self, RunKeys};
 use crate::staging::{Layout, Staging};
 
-/// The class of a shape: its file stem without trailing digits (`cat3` → `cat`).
+/// The class of a shape: the [`class_label`](cqhb_apps::retrieval::class_label)
+/// of its file stem (`cat3.off` → `cat`).
 pub fn class_of(name: &str) -> String {
     let stem = Path::new(name)
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    stem.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_')
-        .to_string()
+    cqhb_apps::retrieval::class_label(&stem)
 }
 
 /// What `similarity.json` says besides the matrix, the same for every

@@ -21,10 +21,10 @@ use problems::{K, KP, eigs, pair_problem};
 fn tosca(data: &std::path::Path, a: &str, b: &str) -> (Vec<ShapeSpectrum>, Vec<Coupling>) {
     let dir = data.join("tosca-iso");
     let read = |n: &str| -> Vec<usize> {
-        std::fs::read_to_string(dir.join("corres").join(format!("{n}.vts")))
+        cqhb_mesh::corr::read_vts(dir.join("corres").join(format!("{n}.vts")), None)
             .unwrap()
-            .split_whitespace()
-            .map(|t| t.parse::<usize>().unwrap() - 1)
+            .into_iter()
+            .map(|v| v as usize)
             .collect()
     };
     let (va, vb) = (read(a), read(b));

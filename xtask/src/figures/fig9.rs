@@ -15,7 +15,7 @@ use std::path::Path;
 use anyhow::Result;
 use cqhb_apps::SpectralBasis;
 use cqhb_apps::matching::MatchParams;
-use cqhb_apps::retrieval::{GroupSeparation, Retrieval, group_separation, retrieval};
+use cqhb_apps::retrieval::{GroupSeparation, Retrieval, class_label, group_separation, retrieval};
 use cqhb_apps::shape_dna::{shape_dna, shape_dna_distances};
 use cqhb_apps::similarity::{
     AutoSimilarity, SimilarityParams, auto_dissimilarity_matrix_with_progress,
@@ -44,12 +44,6 @@ fn group_of(class: &str) -> Option<usize> {
     }
 }
 
-/// `david10` → `david`, `8_man_01` → `8_man`.
-fn class_of(name: &str) -> String {
-    name.trim_end_matches(|c: char| c.is_ascii_digit() || c == '_')
-        .to_string()
-}
-
 /// The shapes of `folder` (sorted by class, then number).
 fn collection(data: &Path, folder: &str) -> Result<Vec<String>> {
     let mut v: Vec<String> = std::fs::read_dir(data.join(folder))?
@@ -62,7 +56,7 @@ fn collection(data: &Path, folder: &str) -> Result<Vec<String>> {
         })
         .collect();
     v.sort_by_key(|n| {
-        let class = class_of(n);
+        let class = class_label(n);
         let num: u32 = n[class.len()..]
             .trim_start_matches('_')
             .parse()
@@ -76,7 +70,12 @@ fn collection(data: &Path, folder: &str) -> Result<Vec<String>> {
 fn first_of_each_class(names: &[String], per_class: usize) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for n in names {
-        if out.iter().filter(|m| class_of(m) == class_of(n)).count() < per_class {
+        if out
+            .iter()
+            .filter(|m| class_label(m) == class_label(n))
+            .count()
+            < per_class
+        {
             out.push(n.clone());
         }
     }
@@ -154,7 +153,7 @@ fn evaluate(
         .collect();
     let meshes: Vec<&TriMesh> = picked.iter().map(|s| &s.mesh).collect();
     let bases: Vec<&SpectralBasis> = picked.iter().map(|s| &s.basis).collect();
-    let classes: Vec<String> = names.iter().map(|n| class_of(n)).collect();
+    let classes: Vec<String> = names.iter().map(|n| class_label(n)).collect();
     let auto = AutoSimilarity {
         points: SIMILARITY_POINTS,
         coupling_k_prime: K_PRIME,
@@ -229,7 +228,7 @@ pub fn run(data: &Path, o: &Options) -> Result<Figure> {
         false,
         &mut runs,
     )?;
-    let iso_classes: Vec<String> = iso_shapes.iter().map(|s| class_of(&s.name)).collect();
+    let iso_classes: Vec<String> = iso_shapes.iter().map(|s| class_label(&s.name)).collect();
     let dna_all_bases: Vec<&SpectralBasis> = iso_shapes.iter().map(|s| &s.basis).collect();
     let dna_all = Scores::of(
         &shape_dna_distances(&signatures(&dna_all_bases)?)?,
