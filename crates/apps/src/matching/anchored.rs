@@ -306,8 +306,9 @@ pub(super) fn heat_geodesics(
 
 /// What the matcher needs of one shape, computed for the two shapes on two
 /// threads (the dense products here run on one thread each).
-struct Shape {
-    unit: UnitArea,
+struct Shape<'a> {
+    /// The unit-area basis: the prepared one, or built for this call.
+    unit: std::borrow::Cow<'a, UnitArea>,
     /// Wave kernel signatures, then landmark wave kernels ($n\times q$).
     descriptors: Mat<f64>,
     /// Signature columns among the descriptors (the first ones).
@@ -324,21 +325,24 @@ struct Shape {
     orientations: Mat<f64>,
 }
 
-impl Shape {
+impl<'a> Shape<'a> {
     fn new(
         mesh: &cqhb_mesh::TriMesh,
         basis: &SpectralBasis,
-        prepared: Option<Prepared<'_>>,
+        prepared: Option<Prepared<'a>>,
         landmarks: &[usize],
         k: usize,
         p: &AnchoredMatchParams,
     ) -> Result<Self, AppsError> {
         let (unit, distances) = match prepared {
-            Some((unit, geo)) => (unit.clone(), landmark_distances(geo, basis, landmarks)?),
+            Some((unit, geo)) => (
+                std::borrow::Cow::Borrowed(unit),
+                landmark_distances(geo, basis, landmarks)?,
+            ),
             None => {
                 let geo = heat_geodesics(mesh, basis, p.distance_time_factor)?;
                 (
-                    unit_area(basis),
+                    std::borrow::Cow::Owned(unit_area(basis)),
                     landmark_distances(&geo, basis, landmarks)?,
                 )
             }
