@@ -57,6 +57,26 @@ fn assert_same_matrix(dir: &Path, reference: &Path) {
     }
 }
 
+/// Starts every command at once (as separate processes, output captured)
+/// and asserts that each succeeds.
+fn run_at_once(what: &str, commands: Vec<Command>) {
+    let children: Vec<_> = commands
+        .into_iter()
+        .map(|mut c| {
+            c.stdout(Stdio::piped()).stderr(Stdio::piped());
+            c.spawn().unwrap()
+        })
+        .collect();
+    for c in children {
+        let out = c.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{what}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
 fn cache_entries(cache: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(cache)
         .unwrap()
@@ -153,26 +173,17 @@ fn three_shards_merge_into_the_single_run_and_bad_sets_are_named() {
     assert_eq!(r.code, 0, "{}", r.stderr);
     // Three processes at once, sharing one cache, as an array job does.
     let cache = d.join("cache");
-    let children: Vec<_> = (0..3)
+    let shards = (0..3)
         .map(|i| {
             let mut c = Command::new(env!("CARGO_BIN_EXE_cqhb"));
             c.args(&args)
                 .args(["--shard", &format!("{i}/3"), "--cache", s(&cache)])
                 .arg("--out")
-                .arg(d.join(format!("shard-{i}")))
-                .stdout(Stdio::null())
-                .stderr(Stdio::piped());
-            c.spawn().unwrap()
+                .arg(d.join(format!("shard-{i}")));
+            c
         })
         .collect();
-    for c in children {
-        let out = c.wait_with_output().unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-    }
+    run_at_once("shard", shards);
     let shard = |i: usize| d.join(format!("shard-{i}"));
     let sizes: Vec<usize> = (0..3)
         .map(|i| {
@@ -450,23 +461,16 @@ fn the_scaling_manifests_run_as_separate_processes_and_merge_to_a_single_run() {
     );
     const N: usize = 3;
     let run_all = |what: &str, commands: Vec<Command>| {
-        let children: Vec<_> = commands
-            .into_iter()
-            .map(|mut c| {
-                c.env("PATH", &path)
-                    .stdout(Stdio::piped())
-                    .stderr(Stdio::piped());
-                c.spawn().unwrap()
-            })
-            .collect();
-        for c in children {
-            let out = c.wait_with_output().unwrap();
-            assert!(
-                out.status.success(),
-                "{what}: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-        }
+        run_at_once(
+            what,
+            commands
+                .into_iter()
+                .map(|mut c| {
+                    c.env("PATH", &path);
+                    c
+                })
+                .collect(),
+        );
     };
     // Slurm: the array's tasks, then the merge job.
     let work = d.join("slurm");
